@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// The GainRule concept: the per-cell gain factor of the novelty layer.
+#pragma once
+
+#include <type_traits>
+#include <utility>
+
+#include "hurdle/detail/traits.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// @concept GainRule
+/// Keeps each cell's gain factor g_ij, its "reputation", updated by
+/// g += F g alpha_gf and kept in ]0, gf_max] (Eq. 3.22). What differs
+/// between rules is F, in [-1/2, 1/2].
+///
+/// Associated types
+///   G::Params                 configuration, default-constructible
+/// Valid expressions (g a G, cg a const G, j in [0, n_p), d the phase's
+///   n_s errors and beta the phase's n_s confidences, as ConstVectorViews)
+///   G(shape, params)          allocates everything; throws ConfigError
+///   g.update(j, d, beta)      noexcept; one gain update for the phase's cells
+///   cg.gains()                -> const Vector&, g per cell (flat cell index)
+///   g.visit_state(v)          calls v("name", member) for every learned member
+/// The thresholded output (Eq. 3.21) is the detection stage's job: it uses
+/// the gains from before this update.
+/// Models: GaussianGain, ConfidenceGain.
+template <class G, class = void>
+struct is_gain_rule : std::false_type {};
+
+template <class G>
+struct is_gain_rule<
+    G, std::void_t<typename G::Params,
+                   decltype(G(std::declval<const GridShape&>(), std::declval<const typename G::Params&>())),
+                   decltype(std::declval<G&>().update(Index{}, std::declval<ConstVectorView>(),
+                                                      std::declval<ConstVectorView>())),
+                   decltype(std::declval<const G&>().gains()),
+                   decltype(std::declval<G&>().visit_state(std::declval<detail::NullStateVisitor&>()))>>
+    : std::bool_constant<noexcept(std::declval<G&>().update(Index{}, std::declval<ConstVectorView>(),
+                                                            std::declval<ConstVectorView>())) &&
+                         std::is_same_v<detail::remove_cvref_t<decltype(std::declval<const G&>().gains())>, Vector>> {
+};
+
+template <class G>
+inline constexpr bool is_gain_rule_v = is_gain_rule<G>::value;
+
+#if HURDLE_HAS_CONCEPTS
+template <class G>
+concept GainRule = is_gain_rule_v<G>;
+#endif
+
+}  // namespace hurdle

@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// The Predictor concept: the forward internal model of one n_s x n_p grid.
+#pragma once
+
+#include <type_traits>
+#include <utility>
+
+#include "hurdle/detail/traits.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// @concept Predictor
+/// An affine predictor per (sensor i, phase j) cell, h_ij = w_ij . [1, x_j]
+/// (Eq. 3.3), learned one iteration per stride (Eqs. 3.10, 3.16).
+///
+/// Associated types
+///   P::Params              configuration, default-constructible
+/// Valid expressions (p a P, cp a const P, j an Index in [0, n_p),
+///   u a ConstVectorView of size n_f + 1 holding [1, x_j], d, mu
+///   ConstVectorViews of size n_s, h a VectorView of size n_s)
+///   P(shape, params)        allocates everything; throws ConfigError
+///   p.observe(j, u)         noexcept; takes in the input statistics of phase j
+///                           before the step (LMS: rate calibration; Newton,
+///                           RLS: the shared inverse Hessian of the phase)
+///   cp.predict(j, u, h)     noexcept; h = W_j^T u, the n_s expectations
+///   p.learn(j, u, d, mu)    noexcept; one iteration for the phase's cells with
+///                           errors d = y - h and per-cell rates mu
+///   cp.max_rate(j)          noexcept -> Scalar; eta_j, the largest rate the
+///                           schedule may use (LMS: Eq. 5.1; Newton: 1)
+///   cp.weights()            -> const Matrix&, (n_f + 1) x (n_s n_p), column
+///                           GridShape::cell(i, j) holds w_ij
+///   p.visit_state(v)        calls v("name", member) for every learned member
+/// Call order per completed phase: observe, predict, (rate schedule), learn.
+/// Models: Lms, Nlms, Newton, Rls.
+template <class P, class = void>
+struct is_predictor : std::false_type {};
+
+template <class P>
+struct is_predictor<
+    P, std::void_t<typename P::Params,
+                   decltype(P(std::declval<const GridShape&>(), std::declval<const typename P::Params&>())),
+                   decltype(std::declval<P&>().observe(Index{}, std::declval<ConstVectorView>())),
+                   decltype(std::declval<const P&>().predict(Index{}, std::declval<ConstVectorView>(),
+                                                             std::declval<VectorView>())),
+                   decltype(std::declval<P&>().learn(Index{}, std::declval<ConstVectorView>(),
+                                                     std::declval<ConstVectorView>(), std::declval<ConstVectorView>())),
+                   decltype(std::declval<const P&>().max_rate(Index{})),
+                   decltype(std::declval<const P&>().weights()),
+                   decltype(std::declval<P&>().visit_state(std::declval<detail::NullStateVisitor&>()))>>
+    : std::bool_constant<
+          noexcept(std::declval<P&>().observe(Index{}, std::declval<ConstVectorView>())) &&
+          noexcept(std::declval<const P&>().predict(Index{}, std::declval<ConstVectorView>(),
+                                                    std::declval<VectorView>())) &&
+          noexcept(std::declval<P&>().learn(Index{}, std::declval<ConstVectorView>(), std::declval<ConstVectorView>(),
+                                            std::declval<ConstVectorView>())) &&
+          std::is_convertible_v<decltype(std::declval<const P&>().max_rate(Index{})), Scalar> &&
+          std::is_same_v<detail::remove_cvref_t<decltype(std::declval<const P&>().weights())>, Matrix>> {};
+
+template <class P>
+inline constexpr bool is_predictor_v = is_predictor<P>::value;
+
+#if HURDLE_HAS_CONCEPTS
+template <class P>
+concept Predictor = is_predictor_v<P>;
+#endif
+
+}  // namespace hurdle

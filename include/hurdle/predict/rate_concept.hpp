@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// The RateSchedule concept: the per-cell learning rate of the predictor.
+#pragma once
+
+#include <type_traits>
+#include <utility>
+
+#include "hurdle/detail/traits.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// @concept RateSchedule
+/// Chooses each cell's learning rate mu_ij from its largest rate eta_j and
+/// its history (Eqs. 3.17-3.20).
+///
+/// Associated types
+///   S::Params                 configuration, default-constructible
+/// Valid expressions (s an S, cs a const S, j in [0, n_p), d a
+///   ConstVectorView of the phase's n_s errors, eta a Scalar > 0, mu a
+///   VectorView of size n_s)
+///   S(shape, params)          allocates everything; throws ConfigError
+///   s.update(j, d, eta, mu)   noexcept; takes in this iteration's errors,
+///                             updates the confidence, writes mu
+///   cs.confidence()           -> const Vector&, beta per cell (flat cell
+///                             index), in [0, 1]; 0 for schedules without one
+///   s.visit_state(v)          calls v("name", member) for every learned member
+/// Models: ConstantRate, ConfidenceRate.
+template <class S, class = void>
+struct is_rate_schedule : std::false_type {};
+
+template <class S>
+struct is_rate_schedule<
+    S, std::void_t<typename S::Params,
+                   decltype(S(std::declval<const GridShape&>(), std::declval<const typename S::Params&>())),
+                   decltype(std::declval<S&>().update(Index{}, std::declval<ConstVectorView>(), Scalar{},
+                                                      std::declval<VectorView>())),
+                   decltype(std::declval<const S&>().confidence()),
+                   decltype(std::declval<S&>().visit_state(std::declval<detail::NullStateVisitor&>()))>>
+    : std::bool_constant<noexcept(std::declval<S&>().update(Index{}, std::declval<ConstVectorView>(), Scalar{},
+                                                            std::declval<VectorView>())) &&
+                         std::is_same_v<detail::remove_cvref_t<decltype(std::declval<const S&>().confidence())>,
+                                        Vector>> {};
+
+template <class S>
+inline constexpr bool is_rate_schedule_v = is_rate_schedule<S>::value;
+
+#if HURDLE_HAS_CONCEPTS
+template <class S>
+concept RateSchedule = is_rate_schedule_v<S>;
+#endif
+
+}  // namespace hurdle
