@@ -10,3 +10,4 @@
 #include "hurdle/novelty/concept.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/predict/rate_concept.hpp"
+#include "hurdle/raw/stride_divider.hpp"
