@@ -1,0 +1,437 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// HopfCpg: four coupled Hopf oscillators with a duty-factor frequency switch (DESIGN.md §8).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <utility>
+
+#include "hurdle/cpg/concept.hpp"
+#include "hurdle/cpg/gait.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// Order in which the four paws touch down in a walk; the sign of the
+/// coupling angles θ_ij picks it (DESIGN.md §8).
+enum class WalkSequence {
+  /// Leg i touches down ψ_i of a stride after the left fore: with the walk's
+  /// φ = 0.75 the order is LF, RH, RF, LH (a hind leg is followed by its
+  /// ipsilateral fore leg), the sequence of most walking mammals. The hind
+  /// leg lags its fore leg by exactly φ, the usual meaning of "phase relation".
+  kLateral,
+  /// Leg i touches down ψ_i of a stride before the left fore: with φ = 0.75
+  /// the order is LF, LH, RF, RH (a hind leg is followed by the opposite fore leg).
+  kDiagonal,
+};
+
+/// How the radius inflation caused by phase locking is removed.
+///
+/// With k·Σ_j R(θ_ij) q_j locked in phase, each oscillator receives (N − 1) k
+/// of extra radial growth and its radius settles near √(1 + (N − 1) k / α)
+/// (DESIGN.md §8), which would scale every hip amplitude by that factor.
+enum class RadiusCompensation {
+  kNone,                ///< the equations as written; radius ≈ √(1 + 3k/α)
+  kShiftedLimit,        ///< α(μ − r²) with μ = 1 − (N − 1) k / α: exact only when perfectly locked
+  kTangentialCoupling,  ///< coupling projected onto the tangent of q_i: r = 1 on the cycle, always
+};
+
+/// Central pattern generator of four normalised Hopf oscillators, one per leg
+/// (LF = 0, RF = 1, LH = 2, RH = 3); models hurdle::PatternGenerator.
+///
+/// Per leg i with state q_i = (x_i, z_i), r_i² = x_i² + z_i² (DESIGN.md §8,
+/// the CPG of the dissertation's reference [22]):
+///
+///     ẋ_i = α (μ − r_i²) x_i − ω_i z_i + k Σ_{j≠i} [cos θ_ij x_j − sin θ_ij z_j]
+///     ż_i = α (μ − r_i²) z_i + ω_i x_i + k Σ_{j≠i} [sin θ_ij x_j + cos θ_ij z_j]
+///     ω_i = ω_st σ(b z_i) + ω_sw σ(−b z_i),   σ(u) = 1 / (1 + e^{−u})
+///     ω_sw = π / ((1 − β_d) T),   ω_st = π / (β_d T)
+///
+/// - **z_i > 0 is stance, z_i < 0 is swing.** The oscillator turns
+///   counter-clockwise in (x, z): touchdown is at angle 0 (x = 1), stance
+///   sweeps x from +1 to −1 and swing brings it back.
+/// - Leg design phases: ψ_LF = 0, ψ_RF = 0.5, ψ_LH = φ, ψ_RH = φ + 0.5
+///   (mod 1). With WalkSequence::kLateral leg i touches down ψ_i T after the
+///   left fore (θ_ij = −2π(ψ_i − ψ_j)); with kDiagonal ψ_i T before it
+///   (θ_ij = +2π(ψ_i − ψ_j)). For the walk and the trot the network is
+///   symmetric under a shift of a quarter (half) stride, so these touchdown
+///   lags are exact even though ω_i is not uniform along the cycle.
+/// - Joint set-points (rad), A and O filtered as below:
+///       q_hip,i  = O_hip,i  + s_i A_hip,i  x_i           (s_i = hip_sign, ±1)
+///       q_knee,i = O_knee,i + A_knee,i f(−z_i)
+///   f is max(0, ·) with a quadratic blend of width knee_smoothing near 0
+///   (C¹, exactly 0 in stance, f(1) = 1), so the knee flexes only in swing.
+///   With s_i = +1 and positive hip angles forward, stance sweeps the leg
+///   backwards (from O + A to O − A).
+/// - Integration: classical RK4, with dt split into ⌈dt / max_substep⌉ equal
+///   sub-steps, so the trajectory (and the period) is the same for any
+///   controller rate; 0.5, 1 and 5 ms give the same period to better than 0.1 %.
+/// - No set-point jumps. The state is integrated, so gait and amplitude
+///   changes never move it; what they change is filtered by first-order
+///   low-passes (exact discretisation, factor a = 1 − e^{−dt/τ} per tick):
+///   amplitudes and offsets with τ_a = amplitude_time_constant, period, duty
+///   factor and phase relation with τ_g = gait_time_constant (φ along the
+///   shorter arc of the circle). Hence, per tick of length dt, every set-point
+///   moves by at most
+///       |Δq| ≤ dt · ( A · v_max + (|A* − A| r_max + |O* − O|) / τ_a )
+///   where A* and O* are the targets, r_max ≈ 1 the largest radius and
+///   v_max ≤ r_max (ω_sw + (N − 1) k) + α |μ − r²| r the oscillator speed
+///   (≈ ω_sw + 3k on the limit cycle, ω_sw of the faster gait during a switch).
+/// - Nothing in step() or joint_targets() allocates: all state is fixed-size.
+class HopfCpg {
+ public:
+  using Vector4 = Eigen::Matrix<Scalar, 4, 1>;
+
+  /// Configuration; every field says its unit and range.
+  struct Params {
+    Scalar period = 1.0;  ///< T, stride period, s, > 0
+    Gait gait = Gait::walk();
+    WalkSequence sequence = WalkSequence::kLateral;
+    Scalar alpha = 5.0;     ///< α, radial convergence rate, 1/s, > 0
+    Scalar coupling = 0.2;  ///< k, coupling strength, 1/s, in [0, α/3)
+    Scalar logistic_slope = 50.0;  ///< b, sharpness of the ω switch, 1 (per unit z), in [1, 1000]; 50–100 usual
+    RadiusCompensation radius_compensation = RadiusCompensation::kTangentialCoupling;
+    Scalar max_substep = 1e-3;              ///< longest RK4 sub-step, s, in (0, T/20]
+    Scalar amplitude_time_constant = 0.05;  ///< τ_a, low-pass of amplitudes and offsets, s, > 0
+    Scalar gait_time_constant = 0.5;        ///< τ_g, low-pass of T, β_d and φ, s, > 0
+    Scalar knee_smoothing = 0.05;           ///< width of the knee's blend near touchdown/lift-off, z units, in [0, 0.5]
+    Index reference_leg = kRightFore;       ///< leg whose stride stride_phase() reports, in [0, 4)
+    Vector4 hip_amplitude = Vector4::Constant(0.3);  ///< A_hip per leg, rad, >= 0
+    Vector4 hip_offset = Vector4::Zero();            ///< O_hip per leg, rad
+    Vector4 knee_amplitude = Vector4::Constant(0.5);  ///< A_knee per leg, rad, >= 0
+    Vector4 knee_offset = Vector4::Zero();            ///< O_knee per leg, rad
+    Vector4 hip_sign = Vector4::Ones();               ///< s_i per leg, +1 or −1, so stance sweeps backwards
+  };
+
+  /// Throws ConfigError naming the parameter and its bound.
+  explicit HopfCpg(const Params& params) : p_(params) {
+    const char* where = "hurdle::HopfCpg";
+    detail::require(p_.period > 0 && std::isfinite(p_.period), where, "period", "> 0 s and finite", p_.period);
+    p_.gait.validate(where);
+    detail::require(p_.alpha > 0 && std::isfinite(p_.alpha), where, "alpha", "> 0 and finite", p_.alpha);
+    detail::require(p_.coupling >= 0 && p_.coupling * (kLegCount - 1) < p_.alpha, where, "coupling",
+                    "in [0, alpha/3)", p_.coupling);
+    detail::require(p_.logistic_slope >= 1 && p_.logistic_slope <= 1000, where, "logistic_slope", "in [1, 1000]",
+                    p_.logistic_slope);
+    detail::require(p_.max_substep > 0 && p_.max_substep <= p_.period / 20, where, "max_substep",
+                    "in (0, period/20] s", p_.max_substep);
+    detail::require(p_.amplitude_time_constant > 0 && std::isfinite(p_.amplitude_time_constant), where,
+                    "amplitude_time_constant", "> 0 s", p_.amplitude_time_constant);
+    detail::require(p_.gait_time_constant > 0 && std::isfinite(p_.gait_time_constant), where, "gait_time_constant",
+                    "> 0 s", p_.gait_time_constant);
+    detail::require(p_.knee_smoothing >= 0 && p_.knee_smoothing <= 0.5, where, "knee_smoothing", "in [0, 0.5]",
+                    p_.knee_smoothing);
+    detail::require(p_.reference_leg >= 0 && p_.reference_leg < kLegCount, where, "reference_leg", "in [0, 4)",
+                    p_.reference_leg);
+    for (Index i = 0; i < kLegCount; ++i) {
+      detail::require(p_.hip_amplitude(i) >= 0 && std::isfinite(p_.hip_amplitude(i)), where, "hip_amplitude[i]",
+                      ">= 0 rad and finite", p_.hip_amplitude(i));
+      detail::require(p_.knee_amplitude(i) >= 0 && std::isfinite(p_.knee_amplitude(i)), where, "knee_amplitude[i]",
+                      ">= 0 rad and finite", p_.knee_amplitude(i));
+      detail::require(std::isfinite(p_.hip_offset(i)), where, "hip_offset[i]", "finite", p_.hip_offset(i));
+      detail::require(std::isfinite(p_.knee_offset(i)), where, "knee_offset[i]", "finite", p_.knee_offset(i));
+      detail::require(p_.hip_sign(i) == 1 || p_.hip_sign(i) == -1, where, "hip_sign[i]", "+1 or -1",
+                      p_.hip_sign(i));
+    }
+    reset();
+  }
+
+  /// Puts the oscillators on the designed phase pattern (left fore at
+  /// touchdown), clears modulation and boosts and sets every filter to its target.
+  void reset() noexcept {
+    period_ = p_.period;
+    duty_ = p_.gait.duty_factor;
+    phase_relation_ = p_.gait.phase_relation;
+    period_target_ = period_;
+    gait_target_ = p_.gait;
+    hip_base_ = p_.hip_amplitude;
+    knee_base_ = p_.knee_amplitude;
+    hip_offset_target_ = p_.hip_offset;
+    knee_offset_target_ = p_.knee_offset;
+    modulation_ = 0;
+    hip_boost_.setZero();
+    knee_boost_.setZero();
+    hip_amp_ = hip_base_;
+    knee_amp_ = knee_base_;
+    hip_off_ = hip_offset_target_;
+    knee_off_ = knee_offset_target_;
+    update_coupling();
+    for (Index i = 0; i < kLegCount; ++i) {
+      const Scalar angle = angle_of_phase(wrap01(-lag_[i]), duty_);
+      x_(i) = std::cos(angle);
+      z_(i) = std::sin(angle);
+    }
+    time_ = 0;
+  }
+
+  /// Integrates the network by dt (s) with RK4 sub-steps of at most
+  /// max_substep, after advancing the parameter filters by dt. A dt that is
+  /// not finite or not > 0 does nothing.
+  void step(Scalar dt) noexcept {
+    if (!(dt > 0) || !std::isfinite(dt)) return;
+    advance_filters(dt);
+    const Scalar omega_sw = kPi / ((1 - duty_) * period_);
+    const Scalar omega_st = kPi / (duty_ * period_);
+    const auto n = static_cast<long>(std::ceil(dt / p_.max_substep));
+    const Scalar h = dt / static_cast<Scalar>(n);
+    Vector4 k1x, k1z, k2x, k2z, k3x, k3z, k4x, k4z, tx, tz;
+    for (long s = 0; s < n; ++s) {
+      derivative(x_, z_, omega_st, omega_sw, k1x, k1z);
+      tx.noalias() = x_ + (h / 2) * k1x;
+      tz.noalias() = z_ + (h / 2) * k1z;
+      derivative(tx, tz, omega_st, omega_sw, k2x, k2z);
+      tx.noalias() = x_ + (h / 2) * k2x;
+      tz.noalias() = z_ + (h / 2) * k2z;
+      derivative(tx, tz, omega_st, omega_sw, k3x, k3z);
+      tx.noalias() = x_ + h * k3x;
+      tz.noalias() = z_ + h * k3z;
+      derivative(tx, tz, omega_st, omega_sw, k4x, k4z);
+      x_ += (h / 6) * (k1x + 2 * k2x + 2 * k3x + k4x);
+      z_ += (h / 6) * (k1z + 2 * k2z + 2 * k3z + k4z);
+    }
+    time_ += dt;
+  }
+
+  /// Time-uniform fraction of the reference leg's stride (Params::reference_leg,
+  /// right fore by default) in [0, 1); 0 at its touchdown, β_d at its lift-off.
+  /// The oscillator angle is mapped piecewise linearly, stance half-turn onto
+  /// [0, β_d) and swing half-turn onto [β_d, 1), which is exact in time when
+  /// the logistic switch is sharp (b → ∞) and the leg is locked.
+  Scalar stride_phase() const noexcept { return leg_phase(p_.reference_leg); }
+
+  /// The same time-uniform stride fraction for any leg, in [0, 1).
+  Scalar leg_phase(Index leg) const noexcept {
+    Scalar angle = std::atan2(z_(leg), x_(leg));
+    if (angle < 0) angle += 2 * kPi;
+    const Scalar phase =
+        angle < kPi ? duty_ * angle / kPi : duty_ + (1 - duty_) * (angle - kPi) / kPi;
+    return phase < 1 ? phase : 0;
+  }
+
+  /// True while the leg is in swing (z < 0).
+  bool in_swing(Index leg) const noexcept { return z_(leg) < 0; }
+
+  /// q = [hip_LF, hip_RF, hip_LH, hip_RH, knee_LF, ..., knee_RH], rad; q.size() must be 8.
+  void joint_targets(VectorView q) const noexcept {
+    HURDLE_ASSERT(q.size() == 2 * kLegCount);
+    for (Index i = 0; i < kLegCount; ++i) {
+      q(i) = hip_off_(i) + p_.hip_sign(i) * hip_amp_(i) * x_(i);
+      q(kLegCount + i) = knee_off_(i) + knee_amp_(i) * knee_shape(-z_(i));
+    }
+  }
+
+  /// Adds a (rad) to the hip-swing amplitude of every leg (k_bl · bl); filtered with τ_a.
+  void set_stride_modulation(Scalar a) noexcept {
+    if (std::isfinite(a)) modulation_ = a;
+  }
+
+  /// Extra hip-swing and knee amplitude (rad) of one leg (the step-over
+  /// reflex); replaces the previous boost of that leg; filtered with τ_a.
+  void set_leg_boost(Index leg, Scalar hip, Scalar knee) noexcept {
+    if (leg < 0 || leg >= kLegCount || !std::isfinite(hip) || !std::isfinite(knee)) return;
+    hip_boost_(leg) = hip;
+    knee_boost_(leg) = knee;
+  }
+
+  /// Base hip and knee amplitudes of one leg (rad, >= 0); false (and no change) if invalid.
+  [[nodiscard]] bool set_amplitudes(Index leg, Scalar hip, Scalar knee) noexcept {
+    if (leg < 0 || leg >= kLegCount || !(hip >= 0) || !(knee >= 0) || !std::isfinite(hip) || !std::isfinite(knee))
+      return false;
+    hip_base_(leg) = hip;
+    knee_base_(leg) = knee;
+    return true;
+  }
+
+  /// Hip and knee offsets of one leg (rad); false (and no change) if invalid.
+  [[nodiscard]] bool set_offsets(Index leg, Scalar hip, Scalar knee) noexcept {
+    if (leg < 0 || leg >= kLegCount || !std::isfinite(hip) || !std::isfinite(knee)) return false;
+    hip_offset_target_(leg) = hip;
+    knee_offset_target_(leg) = knee;
+    return true;
+  }
+
+  /// Switches gait at run time; β_d and φ move to it with τ_g. False (and no
+  /// change) if the gait is invalid.
+  [[nodiscard]] bool set_gait(const Gait& gait) noexcept {
+    if (!gait.valid()) return false;
+    gait_target_ = gait;
+    return true;
+  }
+
+  /// Changes the stride period T (s, > 0) at run time, filtered with τ_g.
+  /// False if invalid or if it would make max_substep exceed T/20.
+  [[nodiscard]] bool set_period(Scalar period) noexcept {
+    if (!(period > 0) || !std::isfinite(period) || p_.max_substep > period / 20) return false;
+    period_target_ = period;
+    return true;
+  }
+
+  /// Calls v(name, member) for the oscillator state and every filtered parameter.
+  template <class V>
+  void visit_state(V&& v) {
+    visit_impl(*this, v);
+  }
+  template <class V>
+  void visit_state(V&& v) const {
+    visit_impl(*this, v);
+  }
+
+  const Params& params() const noexcept { return p_; }
+  /// Gait currently in effect (filtered), and the one it is moving to.
+  Gait gait() const noexcept { return {duty_, phase_relation_}; }
+  const Gait& target_gait() const noexcept { return gait_target_; }
+  Scalar period() const noexcept { return period_; }
+  /// Oscillator states x_i and z_i (z > 0 stance).
+  const Vector4& x() const noexcept { return x_; }
+  const Vector4& z() const noexcept { return z_; }
+  /// Filtered amplitudes in effect (base + modulation + boost, clamped at 0), rad.
+  const Vector4& hip_amplitude() const noexcept { return hip_amp_; }
+  const Vector4& knee_amplitude() const noexcept { return knee_amp_; }
+  /// Designed touchdown delay of each leg behind the left fore, fraction of a
+  /// stride in [0, 1), for the gait currently in effect.
+  const Vector4& touchdown_lag() const noexcept { return lag_; }
+  /// Time integrated since construction or reset(), s.
+  Scalar time() const noexcept { return time_; }
+
+ private:
+  static constexpr Scalar kPi = 3.14159265358979323846;
+
+  template <class Self, class V>
+  static void visit_impl(Self& self, V& v) {
+    v("x", self.x_);
+    v("z", self.z_);
+    v("time", self.time_);
+    v("period", self.period_);
+    v("duty_factor", self.duty_);
+    v("phase_relation", self.phase_relation_);
+    v("hip_amplitude", self.hip_amp_);
+    v("knee_amplitude", self.knee_amp_);
+    v("hip_offset", self.hip_off_);
+    v("knee_offset", self.knee_off_);
+  }
+
+  static Scalar wrap01(Scalar u) noexcept {
+    u -= std::floor(u);
+    return u < 1 ? u : 0;
+  }
+
+  /// Inverse of leg_phase's map: time-uniform stride fraction -> oscillator angle.
+  static Scalar angle_of_phase(Scalar phase, Scalar duty) noexcept {
+    return phase < duty ? kPi * phase / duty : kPi + kPi * (phase - duty) / (1 - duty);
+  }
+
+  /// σ(u) = 1 / (1 + e^{−u}) without overflow: the exponent is never positive.
+  static Scalar logistic(Scalar u) noexcept {
+    if (u >= 0) return 1 / (1 + std::exp(-u));
+    const Scalar e = std::exp(u);
+    return e / (1 + e);
+  }
+
+  /// f(u): 0 for u <= 0, u²/(2w) up to w, then u − w/2, scaled so f(1) = 1.
+  Scalar knee_shape(Scalar u) const noexcept {
+    const Scalar w = p_.knee_smoothing;
+    if (u <= 0) return 0;
+    if (w == 0) return u;
+    const Scalar f = u < w ? u * u / (2 * w) : u - w / 2;
+    return f / (1 - w / 2);
+  }
+
+  /// Right-hand side of the network (DESIGN.md §8) for state (x, z).
+  void derivative(const Vector4& x, const Vector4& z, Scalar omega_st, Scalar omega_sw, Vector4& dx,
+                  Vector4& dz) const noexcept {
+    const Scalar k = p_.coupling;
+    for (Index i = 0; i < kLegCount; ++i) {
+      Scalar cx = 0;
+      Scalar cz = 0;
+      for (Index j = 0; j < kLegCount; ++j) {
+        if (j == i) continue;
+        cx += cos_(i, j) * x(j) - sin_(i, j) * z(j);
+        cz += sin_(i, j) * x(j) + cos_(i, j) * z(j);
+      }
+      const Scalar r2 = x(i) * x(i) + z(i) * z(i);
+      if (p_.radius_compensation == RadiusCompensation::kTangentialCoupling && r2 > 1e-12) {
+        // Only the tangential part of the coupling moves the phase; its
+        // radial part is what inflates the radius, so drop it.
+        const Scalar radial = (cx * x(i) + cz * z(i)) / r2;
+        cx -= radial * x(i);
+        cz -= radial * z(i);
+      }
+      const Scalar omega = omega_sw + (omega_st - omega_sw) * logistic(p_.logistic_slope * z(i));
+      const Scalar grow = p_.alpha * (mu_ - r2);
+      dx(i) = grow * x(i) - omega * z(i) + k * cx;
+      dz(i) = grow * z(i) + omega * x(i) + k * cz;
+    }
+  }
+
+  /// Recomputes ψ, the touchdown lags, θ_ij and μ from φ in effect.
+  void update_coupling() noexcept {
+    const Scalar phi = phase_relation_;
+    const Scalar psi[kLegCount] = {0, 0.5, phi, phi + 0.5};
+    const Scalar sign = p_.sequence == WalkSequence::kLateral ? 1 : -1;
+    for (Index i = 0; i < kLegCount; ++i) lag_(i) = wrap01(sign * psi[i]);
+    for (Index i = 0; i < kLegCount; ++i) {
+      for (Index j = 0; j < kLegCount; ++j) {
+        // Pulls angle_i toward angle_j + θ_ij: a leg that touches down later lags in angle.
+        const Scalar theta = -2 * kPi * (lag_(i) - lag_(j));
+        cos_(i, j) = std::cos(theta);
+        sin_(i, j) = std::sin(theta);
+      }
+    }
+    mu_ = p_.radius_compensation == RadiusCompensation::kShiftedLimit
+              ? 1 - static_cast<Scalar>(kLegCount - 1) * p_.coupling / p_.alpha
+              : 1;
+  }
+
+  void advance_filters(Scalar dt) noexcept {
+    const Scalar aa = 1 - std::exp(-dt / p_.amplitude_time_constant);
+    const Scalar ag = 1 - std::exp(-dt / p_.gait_time_constant);
+    const Vector4 hip_target = (hip_base_ + hip_boost_).array() + modulation_;
+    hip_amp_ += aa * (hip_target.cwiseMax(0) - hip_amp_);
+    knee_amp_ += aa * ((knee_base_ + knee_boost_).cwiseMax(0) - knee_amp_);
+    hip_off_ += aa * (hip_offset_target_ - hip_off_);
+    knee_off_ += aa * (knee_offset_target_ - knee_off_);
+    period_ += ag * (period_target_ - period_);
+    duty_ += ag * (gait_target_.duty_factor - duty_);
+    if (phase_relation_ != gait_target_.phase_relation) {
+      Scalar d = gait_target_.phase_relation - phase_relation_;
+      d -= std::floor(d + 0.5);  // shorter arc, in [-0.5, 0.5)
+      // Snap once the remainder is below rounding so θ_ij stops being recomputed.
+      phase_relation_ = std::abs(d) < 1e-12 ? gait_target_.phase_relation : wrap01(phase_relation_ + ag * d);
+      update_coupling();
+    }
+  }
+
+  Params p_;
+  // Oscillator state (DESIGN.md §8): z > 0 stance.
+  Vector4 x_ = Vector4::Zero();
+  Vector4 z_ = Vector4::Zero();
+  Scalar time_ = 0;
+  // Parameters in effect (filtered) and their targets.
+  Scalar period_ = 1;
+  Scalar duty_ = 0.75;
+  Scalar phase_relation_ = 0.75;
+  Scalar period_target_ = 1;
+  Gait gait_target_{};
+  Vector4 hip_base_ = Vector4::Zero();
+  Vector4 knee_base_ = Vector4::Zero();
+  Vector4 hip_offset_target_ = Vector4::Zero();
+  Vector4 knee_offset_target_ = Vector4::Zero();
+  Scalar modulation_ = 0;
+  Vector4 hip_boost_ = Vector4::Zero();
+  Vector4 knee_boost_ = Vector4::Zero();
+  Vector4 hip_amp_ = Vector4::Zero();
+  Vector4 knee_amp_ = Vector4::Zero();
+  Vector4 hip_off_ = Vector4::Zero();
+  Vector4 knee_off_ = Vector4::Zero();
+  // Coupling derived from φ in effect.
+  Vector4 lag_ = Vector4::Zero();
+  Eigen::Matrix<Scalar, 4, 4> cos_ = Eigen::Matrix<Scalar, 4, 4>::Zero();
+  Eigen::Matrix<Scalar, 4, 4> sin_ = Eigen::Matrix<Scalar, 4, 4>::Zero();
+  Scalar mu_ = 1;
+};
+
+static_assert(is_pattern_generator_v<HopfCpg>, "HopfCpg must model PatternGenerator: see hurdle/cpg/concept.hpp");
+
+}  // namespace hurdle
