@@ -20,3 +20,21 @@ template <class T>
 using remove_cvref_t = std::remove_cv_t<std::remove_reference_t<T>>;
 
 }  // namespace hurdle::detail
+
+namespace hurdle::detail {
+
+/// True for a pointer to a noexcept member function. The policy traits test
+/// the member's declared noexcept this way rather than with noexcept(call),
+/// because the call would also count the (potentially throwing) construction
+/// of its Eigen::Ref parameters.
+template <class T>
+struct is_noexcept_member : std::false_type {};
+template <class R, class C, class... A>
+struct is_noexcept_member<R (C::*)(A...) noexcept> : std::true_type {};
+template <class R, class C, class... A>
+struct is_noexcept_member<R (C::*)(A...) const noexcept> : std::true_type {};
+
+template <class T>
+inline constexpr bool is_noexcept_member_v = is_noexcept_member<T>::value;
+
+}  // namespace hurdle::detail

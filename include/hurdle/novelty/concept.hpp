@@ -37,9 +37,9 @@ struct is_gain_rule<
                    decltype(std::declval<G&>().update(Index{}, std::declval<ConstVectorView>(),
                                                       std::declval<ConstVectorView>())),
                    decltype(std::declval<const G&>().gains()),
-                   decltype(std::declval<G&>().visit_state(std::declval<detail::NullStateVisitor&>()))>>
-    : std::bool_constant<noexcept(std::declval<G&>().update(Index{}, std::declval<ConstVectorView>(),
-                                                            std::declval<ConstVectorView>())) &&
+                   decltype(std::declval<G&>().visit_state(std::declval<detail::NullStateVisitor&>())),
+                   decltype(&G::update)>>
+    : std::bool_constant<detail::is_noexcept_member_v<decltype(&G::update)> &&
                          std::is_same_v<detail::remove_cvref_t<decltype(std::declval<const G&>().gains())>, Vector>> {
 };
 

@@ -48,13 +48,11 @@ struct is_predictor<
                                                      std::declval<ConstVectorView>(), std::declval<ConstVectorView>())),
                    decltype(std::declval<const P&>().max_rate(Index{})),
                    decltype(std::declval<const P&>().weights()),
-                   decltype(std::declval<P&>().visit_state(std::declval<detail::NullStateVisitor&>()))>>
+                   decltype(std::declval<P&>().visit_state(std::declval<detail::NullStateVisitor&>())),
+                   decltype(&P::observe), decltype(&P::predict), decltype(&P::learn)>>
     : std::bool_constant<
-          noexcept(std::declval<P&>().observe(Index{}, std::declval<ConstVectorView>())) &&
-          noexcept(std::declval<const P&>().predict(Index{}, std::declval<ConstVectorView>(),
-                                                    std::declval<VectorView>())) &&
-          noexcept(std::declval<P&>().learn(Index{}, std::declval<ConstVectorView>(), std::declval<ConstVectorView>(),
-                                            std::declval<ConstVectorView>())) &&
+          detail::is_noexcept_member_v<decltype(&P::observe)> && detail::is_noexcept_member_v<decltype(&P::predict)> &&
+          detail::is_noexcept_member_v<decltype(&P::learn)> &&
           std::is_convertible_v<decltype(std::declval<const P&>().max_rate(Index{})), Scalar> &&
           std::is_same_v<detail::remove_cvref_t<decltype(std::declval<const P&>().weights())>, Matrix>> {};
 

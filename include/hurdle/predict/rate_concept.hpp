@@ -37,9 +37,9 @@ struct is_rate_schedule<
                    decltype(std::declval<S&>().update(Index{}, std::declval<ConstVectorView>(), Scalar{},
                                                       std::declval<VectorView>())),
                    decltype(std::declval<const S&>().confidence()),
-                   decltype(std::declval<S&>().visit_state(std::declval<detail::NullStateVisitor&>()))>>
-    : std::bool_constant<noexcept(std::declval<S&>().update(Index{}, std::declval<ConstVectorView>(), Scalar{},
-                                                            std::declval<VectorView>())) &&
+                   decltype(std::declval<S&>().visit_state(std::declval<detail::NullStateVisitor&>())),
+                   decltype(&S::update)>>
+    : std::bool_constant<detail::is_noexcept_member_v<decltype(&S::update)> &&
                          std::is_same_v<detail::remove_cvref_t<decltype(std::declval<const S&>().confidence())>,
                                         Vector>> {};
 

@@ -1,0 +1,162 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// The detection stage: forward model, rate schedule and novelty gain over the whole grid.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+#include "hurdle/novelty/concept.hpp"
+#include "hurdle/predict/concept.hpp"
+#include "hurdle/predict/rate_concept.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// Which errors count as detections.
+///
+/// Sign convention: d = y - h (Eq. 3.2) with range values that grow with
+/// distance (Table 4.2), so an obstacle, which brings the scanned surface
+/// nearer, gives d < 0 and a negative output o. `nearer` keeps only those.
+enum class Polarity { both, nearer };
+
+/// Result of one phase update.
+enum class DetectionStatus {
+  ok,               ///< the phase was updated
+  rejected_sample,  ///< a non-finite input or range: nothing was changed
+  bad_phase,        ///< phase index outside [0, n_p): nothing was changed
+};
+
+/// Composes a Predictor, a RateSchedule and a GainRule over the n_s x n_p
+/// grid. Per completed phase j with input u = [1, x_j] and normalised
+/// ranges y_j it computes, for the phase's n_s cells:
+///   h = W_j^T u, d = y - h                      (Eqs. 3.2, 3.3)
+///   mu from the schedule, one learning step      (Eqs. 3.10/3.16, 3.17-3.20)
+///   o = (g d)_th with the gains before update    (Eq. 3.21)
+///   gain update                                  (Eqs. 3.22, 3.23)
+/// and keeps every quantity per cell for inspection. Allocates only in the
+/// constructor.
+template <class PredictorT, class RateT, class GainT>
+class DetectionStage {
+  static_assert(is_predictor_v<PredictorT>,
+                "DetectionStage: the first argument must model hurdle::Predictor (read hurdle/predict/concept.hpp)");
+  static_assert(is_rate_schedule_v<RateT>,
+                "DetectionStage: the second argument must model hurdle::RateSchedule (read "
+                "hurdle/predict/rate_concept.hpp)");
+  static_assert(is_gain_rule_v<GainT>,
+                "DetectionStage: the third argument must model hurdle::GainRule (read hurdle/novelty/concept.hpp)");
+
+ public:
+  using Predictor = PredictorT;
+  using Rate = RateT;
+  using Gain = GainT;
+
+  struct Params {
+    typename Predictor::Params predictor{};
+    typename Rate::Params rate{};
+    typename Gain::Params gain{};
+    /// th of Eq. 3.21, >= 0, normalised range units: |g d| must exceed it.
+    Scalar threshold = 0.1;
+    Polarity polarity = Polarity::both;
+    /// Phase iterations before which no detection is reported (the model
+    /// knows nothing yet), >= 0. The dissertation's experience curve is
+    /// ~0 for n < 30; detections from a blank model are noise.
+    Index warmup_iterations = 0;
+  };
+
+  DetectionStage(const GridShape& shape, const Params& params)
+      : shape_(shape),
+        params_(params),
+        predictor_(shape, params.predictor),
+        rate_(shape, params.rate),
+        gain_(shape, params.gain) {
+    detail::check_shape(shape, "DetectionStage");
+    detail::require(params.threshold >= 0.0, "DetectionStage", "threshold", ">= 0", params.threshold);
+    detail::require(params.warmup_iterations >= 0, "DetectionStage", "warmup_iterations", ">= 0",
+                    params.warmup_iterations);
+    predictions_ = Vector::Zero(shape.cells());
+    errors_ = Vector::Zero(shape.cells());
+    rates_ = Vector::Zero(shape.cells());
+    detections_ = Vector::Zero(shape.cells());
+    iterations_ = Vector::Zero(shape.phases);
+  }
+
+  /// One completed phase. @param u [1, x_j], size n_f + 1; @param y the
+  /// phase's normalised ranges, size n_s.
+  [[nodiscard]] DetectionStatus update(Index j, ConstVectorView u, ConstVectorView y) noexcept {
+    if (j < 0 || j >= shape_.phases) return DetectionStatus::bad_phase;
+    if (!u.allFinite() || !y.allFinite()) return DetectionStatus::rejected_sample;
+    const Index ns = shape_.sensors;
+    const Index first = j * ns;
+    auto h = predictions_.segment(first, ns);
+    auto d = errors_.segment(first, ns);
+    auto mu = rates_.segment(first, ns);
+    auto o = detections_.segment(first, ns);
+
+    predictor_.observe(j, u);
+    predictor_.predict(j, u, h);
+    d = y - h;
+    rate_.update(j, d, predictor_.max_rate(j), mu);
+    predictor_.learn(j, u, d, mu);
+
+    const bool warm = iterations_(j) >= static_cast<Scalar>(params_.warmup_iterations);
+    for (Index i = 0; i < ns; ++i) {
+      const Scalar scaled = gain_.gains()(first + i) * d(i);
+      const bool signed_ok = params_.polarity == Polarity::both || scaled < 0.0;
+      o(i) = warm && signed_ok && std::abs(scaled) > params_.threshold ? scaled : 0.0;
+    }
+    gain_.update(j, d, rate_.confidence().segment(first, ns));
+    iterations_(j) += 1.0;
+    return DetectionStatus::ok;
+  }
+
+  const GridShape& shape() const noexcept { return shape_; }
+  const Params& params() const noexcept { return params_; }
+  /// Per cell (flat index GridShape::cell), as of the cell's last update:
+  const Vector& predictions() const noexcept { return predictions_; }  ///< h
+  const Vector& errors() const noexcept { return errors_; }            ///< d = y - h
+  const Vector& rates() const noexcept { return rates_; }              ///< mu used
+  const Vector& detections() const noexcept { return detections_; }    ///< o, signed
+  const Vector& confidence() const noexcept { return rate_.confidence(); }  ///< beta
+  const Vector& gains() const noexcept { return gain_.gains(); }            ///< g, after the update
+  /// Updates of each phase so far.
+  const Vector& iterations() const noexcept { return iterations_; }
+
+  auto phase_detections(Index j) const noexcept { return detections_.segment(j * shape_.sensors, shape_.sensors); }
+
+  const Predictor& predictor() const noexcept { return predictor_; }
+  const Rate& rate() const noexcept { return rate_; }
+  const Gain& gain() const noexcept { return gain_; }
+
+  template <class Visitor>
+  void visit_state(Visitor& visit) {
+    visit_members(*this, visit);
+  }
+  template <class Visitor>
+  void visit_state(Visitor& visit) const {
+    visit_members(*this, visit);
+  }
+
+ private:
+  template <class Self, class Visitor>
+  static void visit_members(Self& self, Visitor& visit) {
+    self.predictor_.visit_state(visit);
+    self.rate_.visit_state(visit);
+    self.gain_.visit_state(visit);
+    visit("detection.predictions", self.predictions_);
+    visit("detection.errors", self.errors_);
+    visit("detection.rates", self.rates_);
+    visit("detection.detections", self.detections_);
+    visit("detection.iterations", self.iterations_);
+  }
+
+  GridShape shape_;
+  Params params_;
+  Predictor predictor_;
+  Rate rate_;
+  Gain gain_;
+  Vector predictions_, errors_, rates_, detections_;
+  Vector iterations_;
+};
+
+}  // namespace hurdle

@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// Confidence gain rule: F = beta - 1/2, from the rate schedule's confidence.
+#pragma once
+
+#include "hurdle/novelty/concept.hpp"
+#include "hurdle/novelty/gain_params.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// Gain factor driven by the cell's confidence beta (section 3.1, "Confidence"):
+/// F = beta - 1/2. Because beta reacts only to a persistent error (Eq. 3.19
+/// averages N iterations), the gain drops only after several large errors:
+/// it lets a gait change's errors through for several strides (Fig. 5.16).
+/// Needs a schedule with a confidence (ConfidenceRate); with ConstantRate,
+/// beta = 0 and every gain decays to min_gain. Models hurdle::GainRule.
+class ConfidenceGain {
+ public:
+  struct Params {
+    GainBounds bounds;
+  };
+
+  ConfidenceGain(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
+    detail::check_shape(shape, "ConfidenceGain");
+    detail::check_gain_bounds(params.bounds, "ConfidenceGain");
+    gains_ = Vector::Constant(shape.cells(), params.bounds.initial_gain);
+  }
+
+  void update(Index j, ConstVectorView, ConstVectorView beta) noexcept {
+    detail::apply_gain_update(gains_.segment(j * shape_.sensors, shape_.sensors), (beta.array() - 0.5).matrix(),
+                              params_.bounds);
+  }
+
+  const Vector& gains() const noexcept { return gains_; }
+  const Params& params() const noexcept { return params_; }
+
+  template <class Visitor>
+  void visit_state(Visitor& visit) {
+    visit("gain.gains", gains_);
+  }
+  template <class Visitor>
+  void visit_state(Visitor& visit) const {
+    visit("gain.gains", gains_);
+  }
+
+ private:
+  GridShape shape_;
+  Params params_;
+  Vector gains_;
+};
+
+static_assert(is_gain_rule_v<ConfidenceGain>,
+              "ConfidenceGain must model hurdle::GainRule (see hurdle/novelty/concept.hpp)");
+
+}  // namespace hurdle

@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// Parameters and the bounded update g += F g alpha_gf shared by the gain rules (Eq. 3.22).
+#pragma once
+
+#include <algorithm>
+
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// The part of a gain rule's configuration that Eq. 3.22 fixes.
+struct GainBounds {
+  /// alpha_gf in (0, 2): the largest relative change of g per iteration.
+  /// Below 2 because F >= -1/2, so 1 + F alpha_gf > 0 and g stays positive.
+  Scalar rate = 1.0;
+  Scalar max_gain = 2.0;      ///< gf_max > 0
+  Scalar initial_gain = 1.0;  ///< g at start, in [min_gain, max_gain]
+  /// Floor that keeps g in ]0, gf_max] for ever (repeated F = -1/2 would
+  /// otherwise underflow g to 0, after which the cell could never recover).
+  Scalar min_gain = 1e-6;
+};
+
+namespace detail {
+
+inline void check_gain_bounds(const GainBounds& b, const char* where) {
+  require(b.rate > 0.0 && b.rate < 2.0, where, "rate (alpha_gf)", "in (0, 2)", b.rate);
+  require(b.max_gain > 0.0, where, "max_gain (gf_max)", "> 0", b.max_gain);
+  require(b.min_gain > 0.0 && b.min_gain <= b.max_gain, where, "min_gain", "in (0, max_gain]", b.min_gain);
+  require(b.initial_gain >= b.min_gain && b.initial_gain <= b.max_gain, where, "initial_gain",
+          "in [min_gain, max_gain]", b.initial_gain);
+}
+
+/// g <- clamp(g (1 + F alpha_gf), min_gain, max_gain)  (Eq. 3.22).
+template <class GainSegment, class FExpr>
+void apply_gain_update(GainSegment&& g, const FExpr& f, const GainBounds& b) noexcept {
+  g = (g.array() * (1.0 + b.rate * f.array())).cwiseMax(b.min_gain).cwiseMin(b.max_gain).matrix();
+}
+
+}  // namespace detail
+}  // namespace hurdle

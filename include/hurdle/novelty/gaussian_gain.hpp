@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// Gaussian gain rule: F = -1/2 + exp(-(d - mu)^2 / (2 sigma^2)) (Eq. 3.23).
+#pragma once
+
+#include <cmath>
+
+#include "hurdle/novelty/concept.hpp"
+#include "hurdle/novelty/gain_params.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// Gain factor driven by the size of each error: a cell whose error is near
+/// mu gains reputation (F -> +1/2), one with a large error loses it at once
+/// (F -> -1/2). It reacts within one iteration, which is what suppresses
+/// the burst of errors after a gait change. Models hurdle::GainRule.
+class GaussianGain {
+ public:
+  struct Params {
+    GainBounds bounds;
+    Scalar mean = 0.0;   ///< mu of Eq. 3.23, normalised range units
+    Scalar sigma = 0.1;  ///< sigma of Eq. 3.23, > 0, normalised range units
+  };
+
+  GaussianGain(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
+    detail::check_shape(shape, "GaussianGain");
+    detail::check_gain_bounds(params.bounds, "GaussianGain");
+    detail::require(params.sigma > 0.0, "GaussianGain", "sigma", "> 0", params.sigma);
+    gains_ = Vector::Constant(shape.cells(), params.bounds.initial_gain);
+    factor_ = Vector::Zero(shape.sensors);
+  }
+
+  /// F(d) of Eq. 3.23, in [-1/2, 1/2].
+  Scalar factor(Scalar d) const noexcept {
+    const Scalar z = (d - params_.mean) / params_.sigma;
+    return -0.5 + std::exp(-0.5 * z * z);
+  }
+
+  void update(Index j, ConstVectorView d, ConstVectorView) noexcept {
+    const Scalar inv_two_sigma2 = 0.5 / (params_.sigma * params_.sigma);
+    factor_ = (-(d.array() - params_.mean).square() * inv_two_sigma2).exp() - 0.5;
+    detail::apply_gain_update(gains_.segment(j * shape_.sensors, shape_.sensors), factor_, params_.bounds);
+  }
+
+  const Vector& gains() const noexcept { return gains_; }
+  const Params& params() const noexcept { return params_; }
+
+  template <class Visitor>
+  void visit_state(Visitor& visit) {
+    visit("gain.gains", gains_);
+  }
+  template <class Visitor>
+  void visit_state(Visitor& visit) const {
+    visit("gain.gains", gains_);
+  }
+
+ private:
+  GridShape shape_;
+  Params params_;
+  Vector gains_;
+  Vector factor_;  // workspace: F per sensor of the phase
+};
+
+static_assert(is_gain_rule_v<GaussianGain>, "GaussianGain must model hurdle::GainRule (see hurdle/novelty/concept.hpp)");
+
+}  // namespace hurdle

@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// LMS predictor: stochastic steepest descent per cell (Eq. 3.10).
+#pragma once
+
+#include <algorithm>
+
+#include "hurdle/detail/power_iteration.hpp"
+#include "hurdle/predict/concept.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// Least-mean-squares forward model: w_ij += mu_ij d_ij [1, x_j] (Eq. 3.10).
+///
+/// The largest rate of phase j is the static rate of Eq. 5.1,
+/// eta_j = 1 / (rate_divisor * lambda_max(R_j)), with R_j = E[u u^T] the
+/// correlation matrix (Eq. 3.12) of the first `calibration_samples` inputs
+/// of that phase. Until those are in, eta_j uses the inputs seen so far, so
+/// learning starts at the first stride. Models hurdle::Predictor.
+///
+/// On the rate: eta ||u||^2 is the fraction of an error that one step
+/// removes at input u, and it is about 1 / rate_divisor for inputs like the
+/// calibration ones; see `Params::rate_divisor`.
+class Lms {
+ public:
+  struct Params {
+    /// kappa in eta = 1 / (kappa lambda_max), > 0. 100 is Eq. 5.1, 1000 the
+    /// "slow" variant of Eq. 5.2; kappa < 1 breaks the bound of Eq. 3.11.
+    /// The default, 1.25, is not the dissertation's: with kappa = 100 a step
+    /// removes at most ~1 % of an error, so the model can neither absorb a
+    /// spike (Fig. 5.5) nor readapt within 12 strides (Fig. 5.12), both of
+    /// which the dissertation shows; kappa = 1.25 reproduces that behaviour
+    /// (measured in tests/test_detection.cpp) and stays inside Eq. 3.11.
+    Scalar rate_divisor = 1.25;
+    /// Inputs per phase whose correlation matrix sets eta_j, >= 1 (Eq. 5.1: 10).
+    Index calibration_samples = 10;
+    /// If > 0, eta_j = fixed_rate for every phase and no calibration is done.
+    Scalar fixed_rate = 0.0;
+  };
+
+  Lms(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
+    detail::check_shape(shape, "Lms");
+    detail::require(params.rate_divisor > 0.0, "Lms", "rate_divisor", "> 0", params.rate_divisor);
+    detail::require(params.calibration_samples >= 1, "Lms", "calibration_samples", ">= 1", params.calibration_samples);
+    detail::require(params.fixed_rate >= 0.0, "Lms", "fixed_rate", ">= 0", params.fixed_rate);
+    const Index n = shape.inputs();
+    weights_ = Matrix::Zero(n, shape.cells());
+    correlation_ = Matrix::Zero(n, n * shape.phases);
+    calibrated_ = Vector::Zero(shape.phases);
+    eta_ = Vector::Constant(shape.phases, params.fixed_rate);
+    step_ = Vector::Zero(shape.sensors);
+    work_a_ = Vector::Zero(n);
+    work_b_ = Vector::Zero(n);
+  }
+
+  /// Takes u into phase j's rate calibration while it lasts (Eqs. 3.12, 5.1).
+  void observe(Index j, ConstVectorView u) noexcept {
+    if (params_.fixed_rate > 0.0 || calibrated_(j) >= static_cast<Scalar>(params_.calibration_samples)) return;
+    const Index n = shape_.inputs();
+    auto r = correlation_.middleCols(j * n, n);
+    r.noalias() += u * u.transpose();
+    calibrated_(j) += 1.0;
+    const Scalar lambda_max = detail::largest_eigenvalue(r, work_a_, work_b_) / calibrated_(j);
+    eta_(j) = lambda_max > 0.0 ? 1.0 / (params_.rate_divisor * lambda_max) : 0.0;
+  }
+
+  /// h = W_j^T u, the expectations of phase j's n_s cells (Eq. 3.3).
+  void predict(Index j, ConstVectorView u, VectorView h) const noexcept {
+    h.noalias() = weights_.middleCols(j * shape_.sensors, shape_.sensors).transpose() * u;
+  }
+
+  /// One LMS iteration for phase j's cells: W_j += u (mu .* d)^T (Eq. 3.10).
+  void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
+    step_ = mu.cwiseProduct(d);
+    weights_.middleCols(j * shape_.sensors, shape_.sensors).noalias() += u * step_.transpose();
+  }
+
+  /// eta_j, the static rate of Eq. 5.1 (or `fixed_rate`).
+  Scalar max_rate(Index j) const noexcept { return eta_(j); }
+
+  const Matrix& weights() const noexcept { return weights_; }
+  const GridShape& shape() const noexcept { return shape_; }
+  const Params& params() const noexcept { return params_; }
+
+  template <class Visitor>
+  void visit_state(Visitor& visit) {
+    visit_members(*this, visit);
+  }
+  template <class Visitor>
+  void visit_state(Visitor& visit) const {
+    visit_members(*this, visit);
+  }
+
+ private:
+  template <class Self, class Visitor>
+  static void visit_members(Self& self, Visitor& visit) {
+    visit("lms.weights", self.weights_);
+    visit("lms.correlation", self.correlation_);
+    visit("lms.calibrated", self.calibrated_);
+    visit("lms.eta", self.eta_);
+  }
+
+  GridShape shape_;
+  Params params_;
+  Matrix weights_;      // (n_f + 1) x cells, column block j = phase j
+  Matrix correlation_;  // (n_f + 1) x (n_f + 1) n_p: sum of u u^T per phase while calibrating
+  Vector calibrated_;   // inputs taken into each phase's calibration (a count, kept as Scalar)
+  Vector eta_;          // eta_j per phase
+  Vector step_;         // workspace: mu .* d
+  Vector work_a_, work_b_;
+};
+
+static_assert(is_predictor_v<Lms>, "Lms must model hurdle::Predictor (see hurdle/predict/concept.hpp)");
+
+}  // namespace hurdle

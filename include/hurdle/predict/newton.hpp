@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// Newton predictor: steps through a per-phase inverse Hessian (Eq. 3.16).
+#pragma once
+
+#include "hurdle/detail/symmetric.hpp"
+#include "hurdle/predict/concept.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// Newton's method forward model, w_ij -= mu_ij H_j^-1 grad J_ij (Eq. 3.16).
+///
+/// A single sample's Hessian u u^T is singular, so H_j accumulates the
+/// phase's inputs with forgetting, H_j <- lambda H_j + u u^T, and the
+/// single-sample gradient is -d_ij u. All n_s cells of phase j share the
+/// input u = [1, x_j], hence one H_j (and one P_j = H_j^-1) per phase:
+/// the step of the whole phase is one rank-1 update W_j += (P_j u)(mu .* d)^T.
+///
+/// P_j is updated by Sherman-Morrison in its upper triangle only (symmetric
+/// by construction) and regularised by a cycling rank-1 term so that H_j
+/// stays near `regularization` I in directions the data leave unexcited.
+/// With lambda = 1, mu = 1 and a large `initial_inverse`, the weights are
+/// the least-squares solution of all inputs so far (it is then RLS).
+/// eta = `max_rate` (1 in the dissertation). Models hurdle::Predictor.
+class Newton {
+ public:
+  struct Params {
+    /// lambda in (0, 1]: weight of the previous Hessian; the memory is about
+    /// 1 / (1 - lambda) strides, 1 = no forgetting. For inputs that repeat
+    /// every stride a full step (mu = 1) removes the fraction 1 - lambda of
+    /// an error, so 0.5 lets the rate schedule readapt within ~12 strides.
+    Scalar forgetting = 0.5;
+    /// P_j at start, p0 I (H_j = I / p0), > 0.
+    Scalar initial_inverse = 1e3;
+    /// delta >= 0: floor that H_j is kept near under forgetting (cycling
+    /// rank-1 term of size (1 - lambda) delta (n_f + 1)); bounds P_j by ~1/delta.
+    Scalar regularization = 1e-3;
+    /// eta, the largest rate, > 0 (the dissertation: 1).
+    Scalar max_rate = 1.0;
+  };
+
+  Newton(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
+    detail::check_shape(shape, "Newton");
+    detail::require(params.forgetting > 0.0 && params.forgetting <= 1.0, "Newton", "forgetting", "in (0, 1]",
+                    params.forgetting);
+    detail::require(params.initial_inverse > 0.0, "Newton", "initial_inverse", "> 0", params.initial_inverse);
+    detail::require(params.regularization >= 0.0, "Newton", "regularization", ">= 0", params.regularization);
+    detail::require(params.max_rate > 0.0, "Newton", "max_rate", "> 0", params.max_rate);
+    const Index n = shape.inputs();
+    weights_ = Matrix::Zero(n, shape.cells());
+    inverse_hessians_ = Matrix::Zero(n, n * shape.phases);
+    for (Index j = 0; j < shape.phases; ++j) {
+      inverse_hessians_.middleCols(j * n, n).diagonal().setConstant(params.initial_inverse);
+    }
+    updates_ = Vector::Zero(shape.phases);
+    gain_ = Vector::Zero(n);
+    work_ = Vector::Zero(n);
+    step_ = Vector::Zero(shape.sensors);
+  }
+
+  /// H_j <- lambda H_j + u u^T (+ the cycling regulariser), on P_j = H_j^-1.
+  void observe(Index j, ConstVectorView u) noexcept {
+    const Index n = shape_.inputs();
+    auto p = inverse_hessians_.middleCols(j * n, n);
+    detail::forget_and_add(p, u, params_.forgetting, work_);
+    const Scalar rho = (1.0 - params_.forgetting) * params_.regularization * static_cast<Scalar>(n);
+    const auto k = static_cast<Index>(updates_(j)) % n;
+    detail::add_diagonal_regulariser(p, k, rho, work_);
+    updates_(j) += 1.0;
+  }
+
+  void predict(Index j, ConstVectorView u, VectorView h) const noexcept {
+    h.noalias() = weights_.middleCols(j * shape_.sensors, shape_.sensors).transpose() * u;
+  }
+
+  /// W_j += (P_j u)(mu .* d)^T: the Newton step of every cell of phase j.
+  void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
+    const Index n = shape_.inputs();
+    gain_.noalias() = detail::upper(inverse_hessians_.middleCols(j * n, n)) * u;
+    step_ = mu.cwiseProduct(d);
+    weights_.middleCols(j * shape_.sensors, shape_.sensors).noalias() += gain_ * step_.transpose();
+  }
+
+  Scalar max_rate(Index) const noexcept { return params_.max_rate; }
+
+  const Matrix& weights() const noexcept { return weights_; }
+  const GridShape& shape() const noexcept { return shape_; }
+  const Params& params() const noexcept { return params_; }
+
+  /// P_j as a full symmetric matrix (allocates; for inspection, not the loop).
+  Matrix inverse_hessian(Index j) const {
+    const Index n = shape_.inputs();
+    return Matrix(detail::upper(inverse_hessians_.middleCols(j * n, n)));
+  }
+
+  template <class Visitor>
+  void visit_state(Visitor& visit) {
+    visit_members(*this, visit);
+  }
+  template <class Visitor>
+  void visit_state(Visitor& visit) const {
+    visit_members(*this, visit);
+  }
+
+ private:
+  template <class Self, class Visitor>
+  static void visit_members(Self& self, Visitor& visit) {
+    visit("newton.weights", self.weights_);
+    visit("newton.inverse_hessians", self.inverse_hessians_);
+    visit("newton.updates", self.updates_);
+  }
+
+  GridShape shape_;
+  Params params_;
+  Matrix weights_;
+  Matrix inverse_hessians_;  // (n_f + 1) x (n_f + 1) n_p, upper triangles used
+  Vector updates_;           // Hessian updates per phase (a count, kept as Scalar)
+  Vector gain_, work_, step_;
+};
+
+static_assert(is_predictor_v<Newton>, "Newton must model hurdle::Predictor (see hurdle/predict/concept.hpp)");
+
+}  // namespace hurdle

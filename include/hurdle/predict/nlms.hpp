@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// Normalised LMS predictor: the LMS step scaled by 1 / ||u||^2 (beyond the dissertation).
+#pragma once
+
+#include "hurdle/predict/concept.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// Normalised least-mean-squares forward model:
+/// w_ij += mu_ij d_ij u / (epsilon + ||u||^2).
+///
+/// The step removes the fraction mu ||u||^2 / (epsilon + ||u||^2) ~ mu of the
+/// error at the current input, whatever the scale of the features, so
+/// eta = `step` is a plain fraction in (0, 2) and needs no calibration.
+/// Models hurdle::Predictor.
+class Nlms {
+ public:
+  struct Params {
+    /// eta, the largest fraction of an error removed per step, in (0, 2).
+    Scalar step = 0.5;
+    /// epsilon, keeps the step finite for u ~ 0, > 0 (units of ||u||^2).
+    Scalar epsilon = 1e-6;
+  };
+
+  Nlms(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
+    detail::check_shape(shape, "Nlms");
+    detail::require(params.step > 0.0 && params.step < 2.0, "Nlms", "step", "in (0, 2)", params.step);
+    detail::require(params.epsilon > 0.0, "Nlms", "epsilon", "> 0", params.epsilon);
+    weights_ = Matrix::Zero(shape.inputs(), shape.cells());
+    step_ = Vector::Zero(shape.sensors);
+  }
+
+  void observe(Index, ConstVectorView) noexcept {}
+
+  void predict(Index j, ConstVectorView u, VectorView h) const noexcept {
+    h.noalias() = weights_.middleCols(j * shape_.sensors, shape_.sensors).transpose() * u;
+  }
+
+  void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
+    step_ = mu.cwiseProduct(d) / (params_.epsilon + u.squaredNorm());
+    weights_.middleCols(j * shape_.sensors, shape_.sensors).noalias() += u * step_.transpose();
+  }
+
+  Scalar max_rate(Index) const noexcept { return params_.step; }
+
+  const Matrix& weights() const noexcept { return weights_; }
+  const GridShape& shape() const noexcept { return shape_; }
+  const Params& params() const noexcept { return params_; }
+
+  template <class Visitor>
+  void visit_state(Visitor& visit) {
+    visit("nlms.weights", weights_);
+  }
+  template <class Visitor>
+  void visit_state(Visitor& visit) const {
+    visit("nlms.weights", weights_);
+  }
+
+ private:
+  GridShape shape_;
+  Params params_;
+  Matrix weights_;
+  Vector step_;
+};
+
+static_assert(is_predictor_v<Nlms>, "Nlms must model hurdle::Predictor (see hurdle/predict/concept.hpp)");
+
+}  // namespace hurdle

@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// Learning-rate schedules: constant, and the confidence schedule of Eqs. 3.17-3.20.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "hurdle/predict/rate_concept.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// Experience after n learning iterations, the Gompertz curve of Eq. 3.20:
+/// epsilon(n) = exp(-0.1 exp(-(n / 5 - 10))). About 0 for n < 30, 0.905 at
+/// n = 50, tending to 1.
+/// @param n iterations (strides) so far, >= 0
+inline Scalar experience(Scalar n) noexcept { return std::exp(-0.1 * std::exp(-(n / 5.0 - 10.0))); }
+
+/// mu = scale * eta for every cell, every iteration. Models hurdle::RateSchedule.
+class ConstantRate {
+ public:
+  struct Params {
+    /// Multiple of the predictor's largest rate eta, > 0 (Newton's mu = 0.5
+    /// of the dissertation's Fig. 5.9 is scale 0.5 with eta = 1).
+    Scalar scale = 1.0;
+  };
+
+  ConstantRate(const GridShape& shape, const Params& params) : params_(params) {
+    detail::check_shape(shape, "ConstantRate");
+    detail::require(params.scale > 0.0, "ConstantRate", "scale", "> 0", params.scale);
+    confidence_ = Vector::Zero(shape.cells());
+  }
+
+  void update(Index, ConstVectorView, Scalar eta, VectorView mu) noexcept { mu.setConstant(params_.scale * eta); }
+
+  /// Always 0: this schedule has no confidence.
+  const Vector& confidence() const noexcept { return confidence_; }
+  const Params& params() const noexcept { return params_; }
+
+  template <class Visitor>
+  void visit_state(Visitor&) const noexcept {}
+
+ private:
+  Params params_;
+  Vector confidence_;
+};
+
+/// The confidence schedule: mu_ij = eta_j (1 - beta_ij) (Eq. 3.17), with
+/// beta_ij <- alpha1 (1 - e_ij)^2 beta_ij + alpha2 epsilon(n) (Eq. 3.18, the
+/// update beta += delta_beta written out), e_ij the mean absolute error of
+/// the cell's last N iterations clamped to [0, 1] (Eq. 3.19), epsilon the
+/// experience of Eq. 3.20 and beta starting at 0.
+///
+/// mu is computed from the confidence *before* this iteration's error is
+/// taken in, so an obstacle spike cannot raise the rate of the very step
+/// that would absorb it. Models hurdle::RateSchedule.
+class ConfidenceRate {
+ public:
+  struct Params {
+    /// Weight of the performance term, in [0, 1]. The dissertation gives no
+    /// value; 0.8 puts the steady confidence at 0.93 for a 1 % error and
+    /// 0.57 for a 10 % one (beta* = alpha2 / (1 - alpha1 (1 - e)^2)).
+    Scalar alpha1 = 0.8;
+    Scalar alpha2 = 0.2;  ///< weight of experience, in [0, 1]; alpha1 + alpha2 = 1
+    Index window = 10;    ///< N, iterations averaged into e (Eq. 3.19), >= 1
+  };
+
+  ConfidenceRate(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
+    detail::check_shape(shape, "ConfidenceRate");
+    detail::require(params.alpha1 >= 0.0 && params.alpha1 <= 1.0, "ConfidenceRate", "alpha1", "in [0, 1]",
+                    params.alpha1);
+    detail::require(params.alpha2 >= 0.0 && params.alpha2 <= 1.0, "ConfidenceRate", "alpha2", "in [0, 1]",
+                    params.alpha2);
+    detail::require(std::abs(params.alpha1 + params.alpha2 - 1.0) <= 1e-12, "ConfidenceRate", "alpha1 + alpha2",
+                    "1", params.alpha1 + params.alpha2);
+    detail::require(params.window >= 1, "ConfidenceRate", "window", ">= 1", params.window);
+    confidence_ = Vector::Zero(shape.cells());
+    recent_errors_ = Matrix::Zero(params.window, shape.cells());
+    mean_error_ = Vector::Zero(shape.cells());
+    iterations_ = Vector::Zero(shape.phases);
+  }
+
+  void update(Index j, ConstVectorView d, Scalar eta, VectorView mu) noexcept {
+    const Index ns = shape_.sensors;
+    auto beta = confidence_.segment(j * ns, ns);
+    mu = eta * (1.0 - beta.array()).matrix();
+
+    const auto n = static_cast<Index>(iterations_(j));
+    const Index slot = n % params_.window;
+    recent_errors_.block(slot, j * ns, 1, ns) = d.cwiseAbs().transpose();
+    const Index filled = std::min(n + 1, params_.window);
+    auto e = mean_error_.segment(j * ns, ns);
+    e.noalias() = recent_errors_.block(0, j * ns, filled, ns).colwise().sum().transpose();
+    e = (e / static_cast<Scalar>(filled)).cwiseMin(1.0);
+
+    iterations_(j) += 1.0;
+    const Scalar eps = experience(iterations_(j));
+    beta = (params_.alpha1 * (1.0 - e.array()).square() * beta.array() + params_.alpha2 * eps).matrix();
+  }
+
+  /// beta per cell, in [0, 1].
+  const Vector& confidence() const noexcept { return confidence_; }
+  /// e per cell, the windowed mean absolute error of Eq. 3.19.
+  const Vector& mean_error() const noexcept { return mean_error_; }
+  /// n per phase, learning iterations so far.
+  const Vector& iterations() const noexcept { return iterations_; }
+  const Params& params() const noexcept { return params_; }
+
+  /// The fixed point of beta for a constant e and experience eps:
+  /// beta* = alpha2 eps / (1 - alpha1 (1 - e)^2).
+  Scalar steady_confidence(Scalar e, Scalar eps = 1.0) const noexcept {
+    const Scalar keep = params_.alpha1 * (1.0 - e) * (1.0 - e);
+    return keep < 1.0 ? params_.alpha2 * eps / (1.0 - keep) : 1.0;
+  }
+
+  template <class Visitor>
+  void visit_state(Visitor& visit) {
+    visit_members(*this, visit);
+  }
+  template <class Visitor>
+  void visit_state(Visitor& visit) const {
+    visit_members(*this, visit);
+  }
+
+ private:
+  template <class Self, class Visitor>
+  static void visit_members(Self& self, Visitor& visit) {
+    visit("rate.confidence", self.confidence_);
+    visit("rate.recent_errors", self.recent_errors_);
+    visit("rate.mean_error", self.mean_error_);
+    visit("rate.iterations", self.iterations_);
+  }
+
+  GridShape shape_;
+  Params params_;
+  Vector confidence_;     // beta per cell
+  Matrix recent_errors_;  // N x cells ring of |d|, row = iteration mod N
+  Vector mean_error_;     // e per cell
+  Vector iterations_;     // n per phase (a count, kept as Scalar)
+};
+
+static_assert(is_rate_schedule_v<ConstantRate>, "ConstantRate must model hurdle::RateSchedule");
+static_assert(is_rate_schedule_v<ConfidenceRate>, "ConfidenceRate must model hurdle::RateSchedule");
+
+}  // namespace hurdle

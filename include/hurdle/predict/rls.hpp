@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// RLS predictor whose forgetting factor follows the rate schedule (beyond the dissertation).
+#pragma once
+
+#include <algorithm>
+
+#include "hurdle/detail/symmetric.hpp"
+#include "hurdle/predict/concept.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// Recursive least squares with a variable forgetting factor.
+///
+/// The step is the exact RLS one, W_j += k d^T with k = P_j u / (lambda_j +
+/// u^T P_j u). The rate schedule does not scale the step; it sets the
+/// memory: lambda_j = 1 - (1 - min_forgetting) * mean_i(mu_ij) / eta, so a
+/// confident phase (mu ~ 0) remembers everything and absorbs no obstacle,
+/// while a phase with a persistent error (mu ~ eta) forgets in about
+/// 1 / (1 - min_forgetting) strides and readapts. One P_j per phase, kept in
+/// its upper triangle and regularised as in Newton. eta = 1.
+/// Models hurdle::Predictor.
+class Rls {
+ public:
+  struct Params {
+    /// Forgetting factor used when the schedule asks for the full rate, in (0, 1].
+    Scalar min_forgetting = 0.8;
+    Scalar initial_inverse = 1e3;  ///< P_j at start, p0 I, > 0
+    Scalar regularization = 1e-3;  ///< delta >= 0, as in Newton::Params
+  };
+
+  Rls(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
+    detail::check_shape(shape, "Rls");
+    detail::require(params.min_forgetting > 0.0 && params.min_forgetting <= 1.0, "Rls", "min_forgetting",
+                    "in (0, 1]", params.min_forgetting);
+    detail::require(params.initial_inverse > 0.0, "Rls", "initial_inverse", "> 0", params.initial_inverse);
+    detail::require(params.regularization >= 0.0, "Rls", "regularization", ">= 0", params.regularization);
+    const Index n = shape.inputs();
+    weights_ = Matrix::Zero(n, shape.cells());
+    inverse_hessians_ = Matrix::Zero(n, n * shape.phases);
+    for (Index j = 0; j < shape.phases; ++j) {
+      inverse_hessians_.middleCols(j * n, n).diagonal().setConstant(params.initial_inverse);
+    }
+    updates_ = Vector::Zero(shape.phases);
+    forgetting_ = Vector::Ones(shape.phases);
+    gain_ = Vector::Zero(n);
+  }
+
+  /// Nothing: RLS's forgetting depends on this iteration's rates, so the
+  /// inverse update happens in learn().
+  void observe(Index, ConstVectorView) noexcept {}
+
+  void predict(Index j, ConstVectorView u, VectorView h) const noexcept {
+    h.noalias() = weights_.middleCols(j * shape_.sensors, shape_.sensors).transpose() * u;
+  }
+
+  void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
+    const Index n = shape_.inputs();
+    const Scalar demand = std::clamp(mu.mean(), 0.0, 1.0);
+    const Scalar lambda = 1.0 - (1.0 - params_.min_forgetting) * demand;
+    forgetting_(j) = lambda;
+    auto p = inverse_hessians_.middleCols(j * n, n);
+    detail::forget_and_add(p, u, lambda, gain_);  // gain_ = P_old u
+    gain_ /= lambda + u.dot(gain_);               // k = P_new u
+    weights_.middleCols(j * shape_.sensors, shape_.sensors).noalias() += gain_ * d.transpose();
+    const Scalar rho = (1.0 - lambda) * params_.regularization * static_cast<Scalar>(n);
+    const auto k = static_cast<Index>(updates_(j)) % n;
+    detail::add_diagonal_regulariser(p, k, rho, gain_);
+    updates_(j) += 1.0;
+  }
+
+  Scalar max_rate(Index) const noexcept { return 1.0; }
+
+  const Matrix& weights() const noexcept { return weights_; }
+  const GridShape& shape() const noexcept { return shape_; }
+  const Params& params() const noexcept { return params_; }
+  /// lambda_j used by phase j's last update.
+  const Vector& forgetting() const noexcept { return forgetting_; }
+
+  Matrix inverse_hessian(Index j) const {
+    const Index n = shape_.inputs();
+    return Matrix(detail::upper(inverse_hessians_.middleCols(j * n, n)));
+  }
+
+  template <class Visitor>
+  void visit_state(Visitor& visit) {
+    visit_members(*this, visit);
+  }
+  template <class Visitor>
+  void visit_state(Visitor& visit) const {
+    visit_members(*this, visit);
+  }
+
+ private:
+  template <class Self, class Visitor>
+  static void visit_members(Self& self, Visitor& visit) {
+    visit("rls.weights", self.weights_);
+    visit("rls.inverse_hessians", self.inverse_hessians_);
+    visit("rls.updates", self.updates_);
+    visit("rls.forgetting", self.forgetting_);
+  }
+
+  GridShape shape_;
+  Params params_;
+  Matrix weights_;
+  Matrix inverse_hessians_;
+  Vector updates_;
+  Vector forgetting_;
+  Vector gain_;
+};
+
+static_assert(is_predictor_v<Rls>, "Rls must model hurdle::Predictor (see hurdle/predict/concept.hpp)");
+
+}  // namespace hurdle
