@@ -20,3 +20,4 @@
 #include "hurdle/novelty/confidence_gain.hpp"
 #include "hurdle/detection.hpp"
 #include "hurdle/raw/stride_divider.hpp"
+#include "hurdle/controller.hpp"

@@ -1,0 +1,266 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// Controller: the raw layer, detection stage, learning map, reflex and CPG composed into one real-time tick.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+#include "hurdle/cpg/concept.hpp"
+#include "hurdle/cpg/hopf_cpg.hpp"
+#include "hurdle/cpg/reflex.hpp"
+#include "hurdle/detection.hpp"
+#include "hurdle/learn/concept.hpp"
+#include "hurdle/learn/stm_map.hpp"
+#include "hurdle/novelty/gaussian_gain.hpp"
+#include "hurdle/predict/lms.hpp"
+#include "hurdle/predict/rate.hpp"
+#include "hurdle/raw/stride_divider.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// What arms the step-over reflex.
+enum class ReflexTrigger {
+  distance,   ///< the caller's paw-obstacle distance (the dissertation's)
+  detection,  ///< the robot's own detections on the nearest sensors (beyond)
+  both,
+};
+
+/// Outcome of one tick.
+enum class TickStatus {
+  ok,
+  rejected_sample,  ///< a non-finite feature or range: not learned from, counted; the CPG still ran
+  bad_dt,           ///< dt <= 0, non-finite or > Params::max_dt: nothing advanced, set-points held
+  bad_size,         ///< features, ranges or set-point vector of the wrong size: nothing advanced
+};
+
+struct TickResult {
+  TickStatus status = TickStatus::ok;
+  bool phase_completed = false;  ///< a stride phase ended and the detection stage ran
+  Index completed_phase = -1;    ///< which one, if so
+};
+
+/// Per-tick input besides the sensor vectors.
+struct TickInput {
+  Scalar dt = 1e-3;  ///< s, in (0, Params::max_dt]
+  /// Stepping paw to the obstacle's near edge, m; NaN if unknown. Arms the
+  /// reflex under ReflexTrigger::distance.
+  Scalar obstacle_distance = std::numeric_limits<Scalar>::quiet_NaN();
+  /// The usual stride length L, m; NaN uses Params::stride_length.
+  Scalar stride_length = std::numeric_limits<Scalar>::quiet_NaN();
+};
+
+/// The whole mechanism for one robot:
+///
+///   every tick:  raw layer <- (stride phase, features, ranges)
+///                on a completed phase j: detection stage on r_j, then the
+///                map's activation input of phase j <- |o_j|
+///                map integrated over dt; CPG hip amplitude += k_bl bl;
+///                reflex; CPG integrated over dt; set-points written
+///   on demand:   learning_signal(+1 | -1)
+///
+/// The default policies are the dissertation's best configuration: LMS with
+/// the confidence rate, Gaussian gain, STM map, Hopf CPG. Every policy is
+/// checked at compile time against its concept. All memory is allocated in
+/// the constructor; tick() is noexcept and never allocates.
+template <class PredictorT = Lms, class RateT = ConfidenceRate, class GainT = GaussianGain, class MapT = StmMap,
+          class CpgT = HopfCpg>
+class Controller {
+  static_assert(is_predictor_v<PredictorT>,
+                "Controller: Predictor must model hurdle::Predictor (read hurdle/predict/concept.hpp)");
+  static_assert(is_rate_schedule_v<RateT>,
+                "Controller: Rate must model hurdle::RateSchedule (read hurdle/predict/rate_concept.hpp)");
+  static_assert(is_gain_rule_v<GainT>, "Controller: Gain must model hurdle::GainRule (read hurdle/novelty/concept.hpp)");
+  static_assert(is_learning_map_v<MapT>,
+                "Controller: Map must model hurdle::LearningMap (read hurdle/learn/concept.hpp)");
+  static_assert(is_pattern_generator_v<CpgT>,
+                "Controller: Cpg must model hurdle::PatternGenerator (read hurdle/cpg/concept.hpp)");
+
+ public:
+  using Predictor = PredictorT;
+  using Rate = RateT;
+  using Gain = GainT;
+  using Map = MapT;
+  using Cpg = CpgT;
+  using Detection = DetectionStage<Predictor, Rate, Gain>;
+
+  static constexpr Index kJointCount = 2 * kLegCount;
+
+  struct Params {
+    GridShape shape{10, 16, 8};  ///< n_s x n_p cells, n_f features (Bioloid)
+    StrideDivider::Params raw{};
+    typename Detection::Params detection{};
+    typename Map::Params map{};
+    typename Cpg::Params cpg{};
+    StepOverReflex::Params reflex{};
+    ReflexTrigger reflex_trigger = ReflexTrigger::distance;
+    /// Detection trigger: a nearer-than-expected detection on one of the
+    /// first `reflex_sensors` sensors arms the reflex, >= 1.
+    Index reflex_sensors = 2;
+    /// k_bl, rad of hip-swing amplitude per unit of bl, >= 0.
+    Scalar stride_gain = 0.15;
+    /// L, m, used when a tick gives no stride length, > 0.
+    Scalar stride_length = 0.07;
+    /// Longest accepted tick, s, > 0.
+    Scalar max_dt = 0.05;
+  };
+
+  explicit Controller(const Params& params)
+      : params_(checked(params)),
+        raw_(params.shape, params.raw),
+        detection_(params.shape, params.detection),
+        map_(params.shape, params.map),
+        cpg_(params.cpg),
+        reflex_(params.reflex) {
+    magnitudes_ = Vector::Zero(params.shape.sensors);
+    targets_ = Vector::Zero(kJointCount);
+    cpg_.joint_targets(targets_);
+  }
+
+  /// One control tick. @param features the n_f proprioceptive values;
+  /// @param ranges the n_s raw range readings; @param joint_targets out, 8
+  /// set-points [hip LF, RF, LH, RH, knee LF, RF, LH, RH], rad.
+  [[nodiscard]] TickResult tick(ConstVectorView features, ConstVectorView ranges, const TickInput& in,
+                                VectorView joint_targets) noexcept {
+    TickResult result;
+    if (features.size() != params_.shape.features || ranges.size() != params_.shape.sensors ||
+        joint_targets.size() != kJointCount) {
+      result.status = TickStatus::bad_size;
+      return result;
+    }
+    if (!(in.dt > 0.0) || !(in.dt <= params_.max_dt)) {
+      joint_targets = targets_;
+      result.status = TickStatus::bad_dt;
+      ++bad_ticks_;
+      return result;
+    }
+    ++ticks_;
+
+    const bool accepted = features.allFinite() && ranges.allFinite();
+    if (!accepted) {
+      ++rejected_samples_;
+      result.status = TickStatus::rejected_sample;
+    }
+    // The raw layer rejects a non-finite sample itself; it is called anyway
+    // so that its own count and bin tracking stay consistent.
+    if (raw_.add(cpg_.stride_phase(), features, ranges)) {
+      const Index j = raw_.completed_phase();
+      if (detection_.update(j, raw_.inputs(), raw_.ranges()) == DetectionStatus::ok) {
+        const auto o = detection_.phase_detections(j);
+        magnitudes_ = o.cwiseAbs();
+        (void)map_.set_novelty(j, magnitudes_);
+        if (params_.reflex_trigger != ReflexTrigger::distance) arm_from_detections(o);
+        result.phase_completed = true;
+        result.completed_phase = j;
+      }
+    }
+
+    const Index phase_now = current_phase();
+    (void)map_.integrate(phase_now, in.dt);
+    cpg_.set_stride_modulation(params_.stride_gain * map_.output());
+
+    const Scalar stride = std::isfinite(in.stride_length) ? in.stride_length : params_.stride_length;
+    const Scalar distance = params_.reflex_trigger == ReflexTrigger::detection
+                                ? std::numeric_limits<Scalar>::quiet_NaN()
+                                : in.obstacle_distance;
+    cpg_.step(in.dt);
+    const ReflexBoost boost = reflex_.update(in.dt, distance, stride, cpg_.in_swing(reflex_.leg()));
+    cpg_.set_leg_boost(reflex_.leg(), boost.hip, boost.knee);
+    cpg_.joint_targets(targets_);
+    joint_targets = targets_;
+    return result;
+  }
+
+  /// Applies a learning signal to the map: +1 lengthen the stride (the back
+  /// of the paw hit the obstacle), -1 shorten it (the front hit, or the paw
+  /// touched down early in the reflex swing). Returns false if the map
+  /// ignored it (cool-down, or delta not +-1).
+  bool learning_signal(int delta) noexcept {
+    const bool applied = map_.learn(delta);
+    if (applied) ++learning_signals_;
+    return applied;
+  }
+
+  /// The stride phase bin the robot is in now, in [0, n_p).
+  Index current_phase() const noexcept {
+    const auto bin = static_cast<Index>(std::floor(cpg_.stride_phase() * static_cast<Scalar>(params_.shape.phases)));
+    return bin < 0 ? 0 : (bin >= params_.shape.phases ? params_.shape.phases - 1 : bin);
+  }
+
+  const Params& params() const noexcept { return params_; }
+  const GridShape& shape() const noexcept { return params_.shape; }
+  const StrideDivider& raw() const noexcept { return raw_; }
+  const Detection& detection() const noexcept { return detection_; }
+  const Map& map() const noexcept { return map_; }
+  const Cpg& cpg() const noexcept { return cpg_; }
+  /// For run-time gait and amplitude changes.
+  Cpg& cpg() noexcept { return cpg_; }
+  const StepOverReflex& reflex() const noexcept { return reflex_; }
+  StepOverReflex& reflex() noexcept { return reflex_; }
+  /// k_bl bl, the hip amplitude change applied now, rad.
+  Scalar stride_modulation() const noexcept { return params_.stride_gain * map_.output(); }
+
+  Index ticks() const noexcept { return ticks_; }
+  Index rejected_samples() const noexcept { return rejected_samples_; }
+  Index bad_ticks() const noexcept { return bad_ticks_; }
+  Index learning_signals() const noexcept { return learning_signals_; }
+
+  template <class Visitor>
+  void visit_state(Visitor& visit) {
+    visit_members(*this, visit);
+  }
+  template <class Visitor>
+  void visit_state(Visitor& visit) const {
+    visit_members(*this, visit);
+  }
+
+ private:
+  template <class Self, class Visitor>
+  static void visit_members(Self& self, Visitor& visit) {
+    self.raw_.visit_state(visit);
+    self.detection_.visit_state(visit);
+    self.map_.visit_state(visit);
+    self.cpg_.visit_state(visit);
+    visit("controller.targets", self.targets_);
+    visit("controller.ticks", self.ticks_);
+    visit("controller.rejected_samples", self.rejected_samples_);
+    visit("controller.bad_ticks", self.bad_ticks_);
+    visit("controller.learning_signals", self.learning_signals_);
+  }
+
+  static const Params& checked(const Params& p) {
+    detail::check_shape(p.shape, "Controller");
+    detail::require(p.stride_gain >= 0.0, "Controller", "stride_gain (k_bl)", ">= 0", p.stride_gain);
+    detail::require(p.stride_length > 0.0, "Controller", "stride_length", "> 0 m", p.stride_length);
+    detail::require(p.max_dt > 0.0, "Controller", "max_dt", "> 0 s", p.max_dt);
+    detail::require(p.reflex_sensors >= 1 && p.reflex_sensors <= p.shape.sensors, "Controller", "reflex_sensors",
+                    "in [1, n_s]", p.reflex_sensors);
+    return p;
+  }
+
+  template <class Segment>
+  void arm_from_detections(const Segment& o) noexcept {
+    for (Index i = 0; i < params_.reflex_sensors; ++i) {
+      if (o(i) < 0.0) {
+        (void)reflex_.arm_from_detection();
+        return;
+      }
+    }
+  }
+
+  Params params_;
+  StrideDivider raw_;
+  Detection detection_;
+  Map map_;
+  Cpg cpg_;
+  StepOverReflex reflex_;
+  Vector magnitudes_;  // |o_j| of the phase just completed
+  Vector targets_;     // last set-points
+  Index ticks_ = 0;
+  Index rejected_samples_ = 0;
+  Index bad_ticks_ = 0;
+  Index learning_signals_ = 0;
+};
+
+}  // namespace hurdle
