@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// hurdle_quadruped: runs a scenario of the ODE quadruped and prints a verdict.
+#include <CLI/CLI.hpp>
+
+#include <fstream>
+#include <iostream>
+
+#include "quadruped/scenario.hpp"
+
+int main(int argc, char** argv) {
+  quadruped::Options o;
+  CLI::App app{"hurdle_quadruped: a Bioloid-sized ODE quadruped whose CPG learns, with hurdle, to step over an obstacle"};
+  std::string names;
+  for (const auto& n : quadruped::scenario_names()) names += (names.empty() ? "" : ", ") + n;
+  app.add_option("scenario", o.scenario, "scenario to run: " + names)->capture_default_str();
+  app.add_option("--trials", o.trials, "number of trials")->capture_default_str();
+  std::string distance = "5.5L";
+  app.add_option("--distance", distance,
+                 "start distance from the fore-right paw to the obstacle: metres (e.g. 0.4) or measured stride "
+                 "lengths with a trailing L (e.g. 5.5L)")
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "seed of the range-sensor noise")->capture_default_str();
+  app.add_option("--predictor", o.predictor, "forward model: lms, newton, nlms or rls")->capture_default_str();
+  app.add_option("--gain", o.gain, "novelty gain rule: gaussian or confidence")->capture_default_str();
+  app.add_option("--dt", o.world.dt, "physics and controller step, s")->capture_default_str();
+  app.add_option("--strides", o.strides, "walk: strides to measure")->capture_default_str();
+  app.add_option("--period", o.gait.period, "stride period T, s")->capture_default_str();
+  app.add_option("--hip-amplitude", o.gait.hip_amplitude, "CPG hip-swing amplitude, rad")->capture_default_str();
+  app.add_option("--knee-amplitude", o.gait.knee_amplitude, "CPG knee flexion in swing, rad")->capture_default_str();
+  app.add_option("--reflex-hip", o.gait.reflex_hip, "reflex extra hip amplitude k_rs, rad")->capture_default_str();
+  app.add_option("--reflex-knee", o.gait.reflex_knee, "reflex extra knee amplitude k_rk, rad")->capture_default_str();
+  app.add_option("--obstacle-height", o.world.obstacle_height, "m")->capture_default_str();
+  app.add_option("--obstacle-depth", o.world.obstacle_depth, "m, along the path")->capture_default_str();
+  app.add_option("--noise", o.range.lookup.noise_scale, "factor on Table 4.2's range noise (0 = none)")
+      ->capture_default_str();
+  app.add_option("--out", o.out_dir, "directory for CSV logs");
+  app.add_option("--json", o.json_file, "file for the JSON summary");
+  app.add_flag("--no-heading-reset{false}", o.trial.heading_reset, "do not reset the heading at each trial start");
+  bool quiet = false;
+  app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+  CLI11_PARSE(app, argc, argv);
+  o.progress = !quiet;
+  try {
+    if (!distance.empty() && (distance.back() == 'L' || distance.back() == 'l')) {
+      o.distance = std::stod(distance.substr(0, distance.size() - 1));
+      o.distance_in_strides = true;
+    } else {
+      o.distance = std::stod(distance);
+      o.distance_in_strides = false;
+    }
+    const quadruped::Outcome r = quadruped::run_scenario(o, std::cout, std::cerr);
+    if (!o.json_file.empty()) {
+      std::ofstream f(o.json_file);
+      f << r.json << '\n';
+      if (!f) throw std::runtime_error("cannot write " + o.json_file);
+    }
+    std::cout << r.verdict << std::endl;
+    return r.success ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "hurdle_quadruped: " << e.what() << '\n';
+    return 2;
+  }
+}

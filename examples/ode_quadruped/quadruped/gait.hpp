@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// The robot's walk (CPG settings) and a brain that only walks: HopfCpg plus the reflex.
+#pragma once
+
+#include <hurdle/cpg/hopf_cpg.hpp>
+
+#include <array>
+#include <limits>
+
+#include "quadruped/robot.hpp"
+#include "quadruped/trial.hpp"
+
+namespace quadruped {
+
+/// The walk the robot uses, in the robot's joint convention (robot.hpp).
+/// Angles in rad, time in s.
+struct GaitSettings {
+  double period = 1.0;        ///< stride period T
+  double duty_factor = 0.75;  ///< walk
+  double phase_relation = 0.75;
+  double hip_amplitude = 0.18;  ///< A_hip of every leg: L ≈ 7 cm, the dissertation's
+  double knee_amplitude = 0.5;  ///< A_knee: knee flexion at mid-swing
+  /// Stance posture: thigh and shank at equal and opposite angles put the paw
+  /// under the hip with the knee flexed by knee_offset.
+  double knee_offset = 0.4;
+  double fore_hip_offset = -0.2;
+  double hind_hip_offset = 0.2;
+  /// Step-over reflex (k_rs, k_rk): extra hip and knee amplitude for one swing.
+  double reflex_hip = 0.20;
+  double reflex_knee = 0.9;
+};
+
+/// HopfCpg parameters for a GaitSettings.
+inline hurdle::HopfCpg::Params cpg_params(const GaitSettings& g) {
+  hurdle::HopfCpg::Params p;
+  p.period = g.period;
+  p.gait = hurdle::Gait::make(g.duty_factor, g.phase_relation);
+  p.reference_leg = hurdle::kRightFore;
+  p.hip_amplitude.setConstant(g.hip_amplitude);
+  p.knee_amplitude.setConstant(g.knee_amplitude);
+  p.knee_offset.setConstant(g.knee_offset);
+  for (int leg = 0; leg < kLegs; ++leg) p.hip_offset(leg) = is_fore(leg) ? g.fore_hip_offset : g.hind_hip_offset;
+  return p;
+}
+
+/// A brain that walks with HopfCpg and fires the step-over reflex from the
+/// true distance, but learns nothing: for the walking checks and as the
+/// baseline of the learning runs.
+class CpgBrain {
+ public:
+  CpgBrain(const GaitSettings& gait, double reflex_k) : g_(gait), k_(reflex_k), cpg_(cpg_params(gait)) {}
+
+  void tick(const SensorFrame& s, double dt, std::array<double, 8>& q) {
+    const bool swing = cpg_.in_swing(hurdle::kRightFore);
+    if (!swing && s.obstacle_distance < k_ * stride_) armed_ = true;
+    if (swing && !was_swing_ && armed_) {
+      cpg_.set_leg_boost(hurdle::kRightFore, g_.reflex_hip, g_.reflex_knee);
+      armed_ = false;
+    }
+    if (!swing && was_swing_) cpg_.set_leg_boost(hurdle::kRightFore, 0, 0);
+    was_swing_ = swing;
+    cpg_.step(dt);
+    Eigen::Matrix<double, 8, 1> out;
+    cpg_.joint_targets(out);
+    for (int k = 0; k < 8; ++k) q[k] = out(k);
+  }
+  double stride_phase() const { return cpg_.stride_phase(); }
+  bool in_swing(int leg) const { return cpg_.in_swing(leg); }
+  bool learning_signal(int) { return false; }
+  double bl() const { return 0.0; }
+  void set_stride_reference(double L) { stride_ = L; }
+  hurdle::HopfCpg& cpg() { return cpg_; }
+
+ private:
+  GaitSettings g_;
+  double k_;
+  hurdle::HopfCpg cpg_;
+  double stride_ = 0.07;
+  bool armed_ = false, was_swing_ = false;
+};
+
+}  // namespace quadruped

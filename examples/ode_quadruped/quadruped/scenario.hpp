@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// Scenarios of hurdle_quadruped: a name, options, a run that ends in a verdict.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "quadruped/gait.hpp"
+#include "quadruped/trial.hpp"
+#include "quadruped/world.hpp"
+
+namespace quadruped {
+
+/// Everything a scenario can be asked to do; each scenario reads what it needs.
+struct Options {
+  std::string scenario = "learn-fixed";
+  int trials = 30;
+  /// Start distance, fore-right paw front to obstacle; in m, or in measured
+  /// stride lengths L when distance_in_strides.
+  double distance = 5.5;
+  bool distance_in_strides = true;
+  std::uint64_t seed = 1;
+  std::string predictor = "lms";
+  std::string gain = "gaussian";
+  int strides = 20;       ///< walk scenario
+  int quiet_last = 10;    ///< learn-fixed: "learned" = no signal in the last quiet_last trials
+  std::string out_dir;    ///< CSV logs when not empty
+  std::string json_file;  ///< summary when not empty
+  bool progress = true;   ///< progress on stderr
+  WorldParams world{};
+  RobotParams robot{};
+  RangeParams range{};
+  GaitSettings gait{};
+  TrialParams trial{};
+};
+
+/// What a scenario hands back (also written to --json).
+struct Outcome {
+  bool success = false;
+  std::string verdict;  ///< "VERDICT: ..." line
+  double stride_length = 0.0;
+  Timing timing{};
+  std::vector<TrialResult> trials;
+  int trials_to_learn = -1;  ///< index + 1 of the last trial with a learning signal (0: none at all)
+  std::string json;          ///< the summary document
+};
+
+/// Names of the scenarios, for --help.
+std::vector<std::string> scenario_names();
+/// Runs options.scenario; writes the per-trial table to out, progress to err.
+/// Throws std::invalid_argument for an unknown scenario or option value.
+Outcome run_scenario(const Options& options, std::ostream& out, std::ostream& err);
+
+}  // namespace quadruped

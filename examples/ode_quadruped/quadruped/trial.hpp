@@ -1,0 +1,296 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// The corridor: continuous walking, obstacles placed trial after trial, learning signals.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "quadruped/world.hpp"
+
+namespace quadruped {
+
+/// What the robot senses in one tick, in the order hurdle's controller wants.
+struct SensorFrame {
+  /// n_f = 8: measured hip-swing angles LF, RF, LH, RH (rad), then base
+  /// touches LF, RF, LH, RH (0 or 1, ground or obstacle).
+  std::array<double, 8> features{};
+  std::array<double, 16> ranges{};  ///< Table 4.2 readings, first n_s used
+  int range_count = 10;
+  double pitch = 0.0, roll = 0.0;   ///< rad, available for AIBO-style feature sets
+  /// True distance from the fore-right paw's front to the obstacle's near
+  /// face along the walking direction, m; +inf without an obstacle ahead.
+  double obstacle_distance = std::numeric_limits<double>::infinity();
+};
+
+/// One complete stride of the fore-right leg (touchdown to touchdown of the
+/// CPG's reference leg), measured on the torso.
+struct StrideRecord {
+  double time = 0.0;    ///< s, at its end
+  double length = 0.0;  ///< m, torso displacement along its heading
+  int trial = -1;       ///< trial it belongs to, -1 between trials
+  bool reflex = false;  ///< a reflex swing happened in it
+};
+
+/// Outcome of one trial.
+struct TrialResult {
+  int index = 0;
+  double distance = 0.0;       ///< m, paw front to obstacle at placement
+  int signal = 0;              ///< delta sent: +1, -1, or 0 (none)
+  int learning_signals = 0;    ///< 0 or 1 (one per trial)
+  std::string sensor;          ///< which touch gave it: "fore", "base", "back" or ""
+  int collisions = 0;          ///< contact episodes of any robot part with the obstacle
+  int reflexes = 0;            ///< reflex swings of the fore-right leg
+  bool cleared = false;        ///< the paw passed the obstacle before the time-out
+  double duration = 0.0;       ///< s
+  double mean_stride = 0.0;    ///< m, over the trial's complete strides
+  double bl_min = 0.0, bl_max = 0.0;  ///< range of the map's output during the trial
+  double reflex_start_distance = std::numeric_limits<double>::quiet_NaN();  ///< m, at the first reflex swing's lift-off
+  double heading_before_reset = 0.0;  ///< rad, yaw found (and removed) at the trial's start
+};
+
+/// How trials are run.
+struct TrialParams {
+  double reflex_k = 1.3;       ///< the reflex arms below reflex_k * L (true distance)
+  double place_phase = 0.0;    ///< CPG stride phase at which the obstacle is placed, [0, 1)
+  double timeout = 30.0;       ///< s per trial
+  int gap_strides = 2;         ///< strides walked with no obstacle between trials
+  int warmup_strides = 12;     ///< strides walked before the first trial; the last 6 give L
+  bool heading_reset = true;   ///< rotate the robot back to heading 0 at each trial start
+};
+
+/// Wall-clock accounting.
+struct Timing {
+  double physics_s = 0.0;  ///< collision, quick step, sensors
+  double brain_s = 0.0;    ///< the controller's tick (learner and CPG)
+  double sim_s = 0.0;      ///< simulated time
+  double real_time_factor() const { return physics_s + brain_s > 0 ? sim_s / (physics_s + brain_s) : 0.0; }
+  double brain_share() const { return physics_s + brain_s > 0 ? brain_s / (physics_s + brain_s) : 0.0; }
+};
+
+/// Observer hooks for logging; all optional (override what you need).
+struct CorridorObserver {
+  virtual ~CorridorObserver() = default;
+  virtual void on_tick(double /*time*/, const SensorFrame& /*s*/) {}
+  virtual void on_stride(const StrideRecord& /*r*/) {}
+  virtual void on_trial(const TrialResult& /*r*/) {}
+};
+
+/// Brain requirements (the adapter around hurdle's controller or a bare CPG):
+///   void tick(const SensorFrame&, double dt, std::array<double, 8>& q)
+///   double stride_phase() const      // reference (fore-right) leg, [0, 1)
+///   bool in_swing(int leg) const
+///   bool learning_signal(int delta)  // true if applied
+///   double bl() const                // the map's output (0 for a bare CPG)
+///   void set_stride_reference(double L)   // tells the reflex the usual stride length
+template <class Brain>
+class Corridor {
+ public:
+  Corridor(World& world, Brain& brain, const TrialParams& params) : w_(world), b_(brain), p_(params) {}
+
+  void set_observer(CorridorObserver* o) { obs_ = o; }
+
+  /// One controller tick and one physics step.
+  void tick() {
+    sense();
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    b_.tick(frame_, w_.params().dt, q_);
+    const auto t1 = clock::now();
+    w_.robot().set_targets(q_);
+    w_.step();
+    const auto t2 = clock::now();
+    timing_.brain_s += std::chrono::duration<double>(t1 - t0).count();
+    timing_.physics_s += std::chrono::duration<double>(t2 - t1).count();
+    timing_.sim_s += w_.params().dt;
+    track_stride();
+    if (obs_ != nullptr) obs_->on_tick(w_.time(), frame_);
+  }
+
+  /// Walks n complete strides; returns their mean length (m).
+  double walk_strides(int n) {
+    const std::size_t first = strides_.size();
+    while (static_cast<int>(strides_.size() - first) < n) tick();
+    double sum = 0;
+    for (std::size_t k = first; k < strides_.size(); ++k) sum += strides_[k].length;
+    return n > 0 ? sum / n : 0.0;
+  }
+
+  /// Warm-up: walks, then measures the usual stride length L and hands it to
+  /// the brain's reflex.
+  double warm_up() {
+    const int n = std::max(p_.warmup_strides, 7);
+    walk_strides(n - 6);
+    stride_length_ = walk_strides(6);
+    b_.set_stride_reference(stride_length_);
+    return stride_length_;
+  }
+
+  /// One trial with the obstacle placed `distance` m ahead of the fore-right paw.
+  TrialResult run_trial(double distance) {
+    TrialResult r;
+    r.index = trial_count_;
+    r.distance = distance;
+    walk_strides(p_.gap_strides);
+    wait_for_phase(p_.place_phase);
+    if (p_.heading_reset) {
+      double yaw, pitch, roll;
+      w_.robot().attitude(yaw, pitch, roll);
+      r.heading_before_reset = yaw;
+      w_.robot().rotate_about_vertical(-yaw);
+    }
+    const Robot& robot = w_.robot();
+    double paw[3];
+    robot.paw_position(kRightFore, paw);
+    w_.place_obstacle(robot.paw_front_x(kRightFore) + distance, paw[1]);
+    current_trial_ = trial_count_;
+    const double t_start = w_.time();
+    const std::size_t first_stride = strides_.size();
+    bool was_swing = b_.in_swing(kRightFore);
+    bool armed = false, reflex_swing = false, touching = false, lifted = false;
+    r.bl_min = r.bl_max = b_.bl();
+    while (true) {
+      tick();
+      const double bl = b_.bl();
+      r.bl_min = std::min(r.bl_min, bl);
+      r.bl_max = std::max(r.bl_max, bl);
+      const PawTouch& t = w_.touch()[kRightFore];
+      const bool swing = b_.in_swing(kRightFore);
+      const double dist = frame_.obstacle_distance;
+      // The same rule as the reflex: armed below k L while the paw stands,
+      // the next swing is the reflex swing.
+      if (!swing && dist < p_.reflex_k * stride_length_ && robot.paw_back_x(kRightFore) < w_.obstacle_near_x()) {
+        armed = true;
+      }
+      if (swing && !was_swing) {
+        reflex_swing = armed;
+        lifted = false;
+        if (armed) {
+          ++r.reflexes;
+          if (std::isnan(r.reflex_start_distance)) r.reflex_start_distance = dist;
+        }
+        armed = false;
+      }
+      if (!swing && was_swing) reflex_swing = false;
+      // The base sensor must first go quiet after lift-off; a base touch on
+      // the obstacle after that, during the reflex swing, is "early".
+      if (reflex_swing && !t.base()) lifted = true;
+      was_swing = swing;
+      const bool hit = w_.robot_hit_obstacle();
+      if (hit && !touching) ++r.collisions;
+      touching = hit;
+
+      if (r.signal == 0) {
+        int delta = 0;
+        if (t.back_obstacle) {
+          delta = +1, r.sensor = "back";
+        } else if (reflex_swing && t.fore_obstacle) {
+          delta = -1, r.sensor = "fore";
+        } else if (reflex_swing && lifted && t.base_obstacle) {
+          delta = -1, r.sensor = "base";
+        }
+        if (delta != 0) {
+          r.signal = delta;
+          r.learning_signals = b_.learning_signal(delta) ? 1 : 0;
+          if (r.learning_signals == 0) r.learning_signals = 1;  // counted even if the map's cool-down ignored it
+        }
+      }
+      // Done when the fore-right paw stands on the floor beyond the obstacle.
+      if (robot.paw_back_x(kRightFore) > w_.obstacle_far_x() && !swing && t.base_ground && !t.obstacle()) {
+        r.cleared = true;
+        break;
+      }
+      if (w_.time() - t_start > p_.timeout) break;
+    }
+    w_.park_obstacle();
+    current_trial_ = -1;
+    r.duration = w_.time() - t_start;
+    double sum = 0;
+    int n = 0;
+    for (std::size_t k = first_stride; k < strides_.size(); ++k) sum += strides_[k].length, ++n;
+    r.mean_stride = n > 0 ? sum / n : 0.0;
+    ++trial_count_;
+    if (obs_ != nullptr) obs_->on_trial(r);
+    return r;
+  }
+
+  double stride_length() const { return stride_length_; }
+  const std::vector<StrideRecord>& strides() const { return strides_; }
+  const Timing& timing() const { return timing_; }
+  const SensorFrame& frame() const { return frame_; }
+  World& world() { return w_; }
+
+ private:
+  void sense() {
+    const Robot& robot = w_.robot();
+    for (int leg = 0; leg < kLegs; ++leg) {
+      frame_.features[leg] = robot.hip_angle(leg);
+      frame_.features[4 + leg] = w_.touch()[leg].base() ? 1.0 : 0.0;
+    }
+    const RangeScanner& rs = w_.range();
+    frame_.range_count = rs.count();
+    frame_.ranges = rs.reading();
+    double yaw;
+    robot.attitude(yaw, frame_.pitch, frame_.roll);
+    frame_.obstacle_distance = std::numeric_limits<double>::infinity();
+    if (w_.obstacle_active() && robot.paw_back_x(kRightFore) < w_.obstacle_far_x()) {
+      frame_.obstacle_distance = std::max(0.0, w_.obstacle_near_x() - robot.paw_front_x(kRightFore));
+    }
+  }
+
+  void wait_for_phase(double phase) {
+    double prev = b_.stride_phase();
+    for (int guard = 0; guard < 1000000; ++guard) {
+      tick();
+      const double now = b_.stride_phase();
+      const bool crossed = (prev < phase && now >= phase) || (now < prev && (now >= phase || prev < phase));
+      prev = now;
+      if (crossed) return;
+    }
+  }
+
+  void track_stride() {
+    const double phase = b_.stride_phase();
+    const dReal* p = dBodyGetPosition(w_.robot().torso());
+    if (b_.in_swing(kRightFore) && current_trial_ >= 0) stride_reflex_ |= frame_.obstacle_distance < 1e9;
+    if (phase + 0.5 < last_phase_) {  // wrapped: the reference leg touched down
+      if (have_start_) {
+        double yaw, pitch, roll;
+        w_.robot().attitude(yaw, pitch, roll);
+        StrideRecord s;
+        s.time = w_.time();
+        s.length = (p[0] - start_[0]) * std::cos(yaw) + (p[1] - start_[1]) * std::sin(yaw);
+        s.trial = current_trial_;
+        s.reflex = false;
+        strides_.push_back(s);
+        if (obs_ != nullptr) obs_->on_stride(s);
+      }
+      start_ = {p[0], p[1]};
+      have_start_ = true;
+    }
+    last_phase_ = phase;
+  }
+
+  World& w_;
+  Brain& b_;
+  TrialParams p_;
+  CorridorObserver* obs_ = nullptr;
+  SensorFrame frame_{};
+  std::array<double, 8> q_{};
+  Timing timing_{};
+  std::vector<StrideRecord> strides_;
+  std::array<double, 2> start_{};
+  bool have_start_ = false;
+  bool stride_reflex_ = false;
+  double last_phase_ = 0.0;
+  double stride_length_ = 0.07;
+  int trial_count_ = 0;
+  int current_trial_ = -1;
+};
+
+}  // namespace quadruped
