@@ -38,6 +38,36 @@ enum class RadiusCompensation {
   kTangentialCoupling,  ///< coupling projected onto the tangent of q_i: r = 1 on the cycle, always
 };
 
+/// How ω_i moves between ω_st and ω_sw across z = 0.
+enum class FrequencySwitch {
+  /// ω = ω_st σ(b z) + ω_sw σ(−b z), the equation as written (DESIGN.md §8).
+  /// The blend straddles touchdown and lift-off, so stance runs short and the
+  /// stride short: with b = 50, walk stance ≈ 0.744 and T ≈ 0.99 of design.
+  kArithmetic,
+  /// 1/ω = σ(b z)/ω̃_st + σ(−b z)/ω̃_sw: the time per radian is blended
+  /// instead of the speed, and ω̃_st, ω̃_sw are solved so that on the unit
+  /// circle the stance half-turn takes exactly β_d T and the swing half-turn
+  /// (1 − β_d) T for the given b (see time_exact_rates()).
+  kTimeExact,
+};
+
+/// What the coupling pulls each oscillator toward.
+enum class CouplingForm {
+  /// k Σ R(θ_ij) q_j with the constant θ_ij = ∓2π(ψ_i − ψ_j) of DESIGN.md §8.
+  /// Exact for β_d = 0.5; for other duty factors ω_i is not uniform along
+  /// the cycle, so on the designed pattern the angle differences vary and
+  /// the coupling keeps pushing: stride timing is distorted by ≈ 2 % (walk)
+  /// and stance and period run ≈ 0.2 % short.
+  kConstantAngle,
+  /// **beyond**: leg j's stride phase p_j is read off its angle (the same
+  /// piecewise map as stride_phase()), shifted by the designed lag and mapped
+  /// back to an angle A_ij; the coupling is k Σ r_j (cos A_ij, sin A_ij). On
+  /// the designed pattern this points exactly at q_i, so the coupling
+  /// vanishes there and only corrects deviations: exact lags for any φ, no
+  /// timing distortion. For β_d = 0.5 it equals kConstantAngle.
+  kPhaseConsistent,
+};
+
 /// Central pattern generator of four normalised Hopf oscillators, one per leg
 /// (LF = 0, RF = 1, LH = 2, RH = 3); models hurdle::PatternGenerator.
 ///
@@ -55,9 +85,16 @@ enum class RadiusCompensation {
 /// - Leg design phases: ψ_LF = 0, ψ_RF = 0.5, ψ_LH = φ, ψ_RH = φ + 0.5
 ///   (mod 1). With WalkSequence::kLateral leg i touches down ψ_i T after the
 ///   left fore (θ_ij = −2π(ψ_i − ψ_j)); with kDiagonal ψ_i T before it
-///   (θ_ij = +2π(ψ_i − ψ_j)). For the walk and the trot the network is
-///   symmetric under a shift of a quarter (half) stride, so these touchdown
-///   lags are exact even though ω_i is not uniform along the cycle.
+///   (θ_ij = +2π(ψ_i − ψ_j)). The default CouplingForm::kPhaseConsistent
+///   applies these lags in stride time rather than in angle, so that the
+///   coupling vanishes on the designed pattern (see CouplingForm); with
+///   kConstantAngle (the equations above) the walk and the trot still lock
+///   to the exact lags, because their networks are symmetric under a shift
+///   of a quarter (half) stride, but the stride timing is distorted.
+/// - Defaults and what they give (measured by tests/test_cpg.cpp, T = 1 s):
+///   stance share = β_d and period = T within 0.05 %, lags within 0.001 of a
+///   stride, for walk, slow walk, trot and a (0.6, 0.3) gait; a scrambled
+///   start locks within about 15 s (k = 0.2; larger k locks faster).
 /// - Joint set-points (rad), A and O filtered as below:
 ///       q_hip,i  = O_hip,i  + s_i A_hip,i  x_i           (s_i = hip_sign, ±1)
 ///       q_knee,i = O_knee,i + A_knee,i f(−z_i)
@@ -93,6 +130,8 @@ class HopfCpg {
     Scalar coupling = 0.2;  ///< k, coupling strength, 1/s, in [0, α/3)
     Scalar logistic_slope = 50.0;  ///< b, sharpness of the ω switch, 1 (per unit z), in [1, 1000]; 50–100 usual
     RadiusCompensation radius_compensation = RadiusCompensation::kTangentialCoupling;
+    FrequencySwitch frequency_switch = FrequencySwitch::kTimeExact;
+    CouplingForm coupling_form = CouplingForm::kPhaseConsistent;
     Scalar max_substep = 1e-3;              ///< longest RK4 sub-step, s, in (0, T/20]
     Scalar amplitude_time_constant = 0.05;  ///< τ_a, low-pass of amplitudes and offsets, s, > 0
     Scalar gait_time_constant = 0.5;        ///< τ_g, low-pass of T, β_d and φ, s, > 0
@@ -135,6 +174,12 @@ class HopfCpg {
       detail::require(p_.hip_sign(i) == 1 || p_.hip_sign(i) == -1, where, "hip_sign[i]", "+1 or -1",
                       p_.hip_sign(i));
     }
+    leak_ = switch_leak(p_.logistic_slope);
+    Scalar st = 0;
+    Scalar sw = 0;
+    detail::require(rates(p_.gait.duty_factor, p_.period, st, sw), where, "gait.duty_factor",
+                    "far enough from 0 and 1 that both time-exact rates are positive for logistic_slope",
+                    p_.gait.duty_factor);
     reset();
   }
 
@@ -172,8 +217,9 @@ class HopfCpg {
   void step(Scalar dt) noexcept {
     if (!(dt > 0) || !std::isfinite(dt)) return;
     advance_filters(dt);
-    const Scalar omega_sw = kPi / ((1 - duty_) * period_);
-    const Scalar omega_st = kPi / (duty_ * period_);
+    Scalar omega_st = 0;
+    Scalar omega_sw = 0;
+    rates(duty_, period_, omega_st, omega_sw);
     const auto n = static_cast<long>(std::ceil(dt / p_.max_substep));
     const Scalar h = dt / static_cast<Scalar>(n);
     Vector4 k1x, k1z, k2x, k2z, k3x, k3z, k4x, k4z, tx, tz;
@@ -202,13 +248,7 @@ class HopfCpg {
   Scalar stride_phase() const noexcept { return leg_phase(p_.reference_leg); }
 
   /// The same time-uniform stride fraction for any leg, in [0, 1).
-  Scalar leg_phase(Index leg) const noexcept {
-    Scalar angle = std::atan2(z_(leg), x_(leg));
-    if (angle < 0) angle += 2 * kPi;
-    const Scalar phase =
-        angle < kPi ? duty_ * angle / kPi : duty_ + (1 - duty_) * (angle - kPi) / kPi;
-    return phase < 1 ? phase : 0;
-  }
+  Scalar leg_phase(Index leg) const noexcept { return phase_of(x_(leg), z_(leg), duty_); }
 
   /// True while the leg is in swing (z < 0).
   bool in_swing(Index leg) const noexcept { return z_(leg) < 0; }
@@ -255,7 +295,9 @@ class HopfCpg {
   /// Switches gait at run time; β_d and φ move to it with τ_g. False (and no
   /// change) if the gait is invalid.
   [[nodiscard]] bool set_gait(const Gait& gait) noexcept {
-    if (!gait.valid()) return false;
+    Scalar st = 0;
+    Scalar sw = 0;
+    if (!gait.valid() || !rates(gait.duty_factor, period_target_, st, sw)) return false;
     gait_target_ = gait;
     return true;
   }
@@ -317,6 +359,14 @@ class HopfCpg {
     return u < 1 ? u : 0;
   }
 
+  /// Oscillator angle -> time-uniform stride fraction, stance on [0, β_d).
+  static Scalar phase_of(Scalar x, Scalar z, Scalar duty) noexcept {
+    Scalar angle = std::atan2(z, x);
+    if (angle < 0) angle += 2 * kPi;
+    const Scalar phase = angle < kPi ? duty * angle / kPi : duty + (1 - duty) * (angle - kPi) / kPi;
+    return phase < 1 ? phase : 0;
+  }
+
   /// Inverse of leg_phase's map: time-uniform stride fraction -> oscillator angle.
   static Scalar angle_of_phase(Scalar phase, Scalar duty) noexcept {
     return phase < duty ? kPi * phase / duty : kPi + kPi * (phase - duty) / (1 - duty);
@@ -338,17 +388,64 @@ class HopfCpg {
     return f / (1 - w / 2);
   }
 
+  /// ε = ∫_0^π σ(−b sin θ) dθ, the part of the stance half-turn that the
+  /// logistic still counts as swing (≈ 2 ln 2 / b); composite Simpson on
+  /// [0, π/2] and symmetry, fine enough for b up to 1000.
+  static Scalar switch_leak(Scalar b) noexcept {
+    constexpr int n = 16384;
+    const Scalar h = (kPi / 2) / n;
+    Scalar sum = logistic(0) + logistic(-b);
+    for (int m = 1; m < n; ++m) sum += (m % 2 ? 4 : 2) * logistic(-b * std::sin(m * h));
+    return 2 * sum * h / 3;
+  }
+
+  /// The two rates the derivative blends for duty factor β_d and period T.
+  /// kArithmetic: (ω_st, ω_sw) = (π/(β_d T), π/((1 − β_d) T)).
+  /// kTimeExact: seconds per radian (1/ω̃_st, 1/ω̃_sw) = (a + c, a), from
+  ///   stance β_d T = π a + c (π − ε) and swing (1 − β_d) T = π a + c ε,
+  ///   i.e. c = (2β_d − 1) T / (π − 2ε), a = ((1 − β_d) T − c ε) / π.
+  /// Returns false if a rate would not be positive (β_d too close to 0 or 1 for b).
+  bool rates(Scalar duty, Scalar period, Scalar& st, Scalar& sw) const noexcept {
+    if (p_.frequency_switch == FrequencySwitch::kArithmetic) {
+      st = kPi / (duty * period);
+      sw = kPi / ((1 - duty) * period);
+      return true;
+    }
+    const Scalar c = (2 * duty - 1) * period / (kPi - 2 * leak_);
+    const Scalar a = ((1 - duty) * period - c * leak_) / kPi;
+    st = a + c;
+    sw = a;
+    return st > 0 && sw > 0;
+  }
+
   /// Right-hand side of the network (DESIGN.md §8) for state (x, z).
   void derivative(const Vector4& x, const Vector4& z, Scalar omega_st, Scalar omega_sw, Vector4& dx,
                   Vector4& dz) const noexcept {
     const Scalar k = p_.coupling;
+    const bool consistent = p_.coupling_form == CouplingForm::kPhaseConsistent && k > 0;
+    Vector4 phase = Vector4::Zero();
+    Vector4 radius = Vector4::Zero();
+    if (consistent) {
+      for (Index j = 0; j < kLegCount; ++j) {
+        phase(j) = phase_of(x(j), z(j), duty_);
+        radius(j) = std::sqrt(x(j) * x(j) + z(j) * z(j));
+      }
+    }
     for (Index i = 0; i < kLegCount; ++i) {
       Scalar cx = 0;
       Scalar cz = 0;
       for (Index j = 0; j < kLegCount; ++j) {
         if (j == i) continue;
-        cx += cos_(i, j) * x(j) - sin_(i, j) * z(j);
-        cz += sin_(i, j) * x(j) + cos_(i, j) * z(j);
+        if (consistent) {
+          // Where leg i would be on the designed pattern, given leg j: its
+          // stride phase lagging j's by lag_i − lag_j, mapped to an angle.
+          const Scalar target = angle_of_phase(wrap01(phase(j) - (lag_(i) - lag_(j))), duty_);
+          cx += radius(j) * std::cos(target);
+          cz += radius(j) * std::sin(target);
+        } else {
+          cx += cos_(i, j) * x(j) - sin_(i, j) * z(j);
+          cz += sin_(i, j) * x(j) + cos_(i, j) * z(j);
+        }
       }
       const Scalar r2 = x(i) * x(i) + z(i) * z(i);
       if (p_.radius_compensation == RadiusCompensation::kTangentialCoupling && r2 > 1e-12) {
@@ -358,7 +455,10 @@ class HopfCpg {
         cx -= radial * x(i);
         cz -= radial * z(i);
       }
-      const Scalar omega = omega_sw + (omega_st - omega_sw) * logistic(p_.logistic_slope * z(i));
+      const Scalar st = logistic(p_.logistic_slope * z(i));
+      const Scalar omega = p_.frequency_switch == FrequencySwitch::kArithmetic
+                               ? omega_sw + (omega_st - omega_sw) * st
+                               : 1 / (omega_sw + (omega_st - omega_sw) * st);
       const Scalar grow = p_.alpha * (mu_ - r2);
       dx(i) = grow * x(i) - omega * z(i) + k * cx;
       dz(i) = grow * z(i) + omega * x(i) + k * cz;
@@ -430,6 +530,7 @@ class HopfCpg {
   Eigen::Matrix<Scalar, 4, 4> cos_ = Eigen::Matrix<Scalar, 4, 4>::Zero();
   Eigen::Matrix<Scalar, 4, 4> sin_ = Eigen::Matrix<Scalar, 4, 4>::Zero();
   Scalar mu_ = 1;
+  Scalar leak_ = 0;  // ε of switch_leak(b), fixed at construction
 };
 
 static_assert(is_pattern_generator_v<HopfCpg>, "HopfCpg must model PatternGenerator: see hurdle/cpg/concept.hpp");

@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// StepOverReflex: raises one leg's knee and hip-swing amplitude for one swing near an obstacle.
+#pragma once
+
+#include <cmath>
+
+#include "hurdle/cpg/concept.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// Extra amplitudes (rad) for PatternGenerator::set_leg_boost.
+struct ReflexBoost {
+  Scalar hip = 0;   ///< added to the hip-swing amplitude, rad
+  Scalar knee = 0;  ///< added to the knee amplitude, rad
+};
+
+/// The dissertation's step-over reflex (sections 4.1 and 4.2, DESIGN.md §6).
+///
+/// States, advanced once per controller tick by update():
+/// - **idle**: waiting for a trigger. Two triggers, usable together:
+///   1. distance (the dissertation's): update() arms it when the stepping paw
+///      is closer to the obstacle than k·L, 0 <= distance < k · stride_length,
+///      both in the same unit (k = 1.3, L the usual stride length). A
+///      distance that is NaN (unknown), negative (obstacle behind) or a stride
+///      length that is not > 0 never arms;
+///   2. detection (**beyond**): the controller calls arm_from_detection() when
+///      its own obstacle detections exceed a level of its choosing.
+///   Triggers that arrive during the cool-down are ignored.
+/// - **armed**: waiting for the next *full* swing of the stepping leg. If it
+///   is armed while that leg is already in swing, that swing is let go and
+///   the next one is boosted, so the boost always covers a whole swing.
+/// - **active**: from the tick the leg lifts off (leg_in_swing goes false →
+///   true) to the tick it touches down, update() returns
+///   (hip_boost, knee_boost) = (k_rs, k_rk); at all other times (0, 0).
+///   fired_count() counts activations.
+/// - on touchdown the boost is released and the cool-down starts: no trigger
+///   is accepted for `cooldown` seconds, so one obstacle gives one reflex.
+///
+/// Pass the result to cpg.set_leg_boost(leg(), b.hip, b.knee) every tick;
+/// the CPG low-passes it (HopfCpg: τ_a) so the set-points do not jump.
+/// update() is noexcept and does not allocate.
+class StepOverReflex {
+ public:
+  /// The dissertation tunes k_rk, k_rs by trial (AIBO 50 and 50, Bioloid 60
+  /// and 200, in its robots' joint units); the defaults here are in rad for
+  /// a small quadruped and should be tuned the same way.
+  struct Params {
+    Index leg = kRightFore;    ///< stepping leg, in [0, 4); the dissertation's fore right
+    Scalar distance_factor = 1.3;  ///< k, arming distance in stride lengths, > 0
+    Scalar hip_boost = 0.2;   ///< k_rs, extra hip-swing amplitude in the reflex swing, rad, >= 0
+    Scalar knee_boost = 0.4;  ///< k_rk, extra knee amplitude in the reflex swing, rad, >= 0
+    Scalar cooldown = 2.0;    ///< s after the reflex swing during which no trigger is accepted, >= 0
+  };
+
+  enum class State { kIdle, kArmed, kActive };
+
+  /// Throws ConfigError naming the parameter and its bound.
+  explicit StepOverReflex(const Params& params) : p_(params) {
+    const char* where = "hurdle::StepOverReflex";
+    detail::require(p_.leg >= 0 && p_.leg < kLegCount, where, "leg", "in [0, 4)", p_.leg);
+    detail::require(p_.distance_factor > 0 && std::isfinite(p_.distance_factor), where, "distance_factor",
+                    "> 0 and finite", p_.distance_factor);
+    detail::require(p_.hip_boost >= 0 && std::isfinite(p_.hip_boost), where, "hip_boost", ">= 0 rad and finite",
+                    p_.hip_boost);
+    detail::require(p_.knee_boost >= 0 && std::isfinite(p_.knee_boost), where, "knee_boost", ">= 0 rad and finite",
+                    p_.knee_boost);
+    detail::require(p_.cooldown >= 0 && std::isfinite(p_.cooldown), where, "cooldown", ">= 0 s and finite",
+                    p_.cooldown);
+  }
+
+  /// Advances the reflex by one tick of dt (s) and returns the boost for this tick.
+  /// @param distance       stepping paw to obstacle edge, >= 0 ahead; NaN if unknown
+  /// @param stride_length  L, the usual stride length, same unit, > 0
+  /// @param leg_in_swing   the CPG's in_swing(leg()) after this tick's step
+  ReflexBoost update(Scalar dt, Scalar distance, Scalar stride_length, bool leg_in_swing) noexcept {
+    if (dt > 0 && std::isfinite(dt)) cooldown_left_ = cooldown_left_ > dt ? cooldown_left_ - dt : 0;
+    if (state_ == State::kIdle && distance >= 0 && stride_length > 0 &&
+        distance < p_.distance_factor * stride_length) {
+      arm();
+    }
+    const bool lift_off = leg_in_swing && !was_in_swing_;
+    const bool touch_down = !leg_in_swing && was_in_swing_;
+    was_in_swing_ = leg_in_swing;
+    if (state_ == State::kArmed && lift_off) {
+      state_ = State::kActive;
+      ++fired_;
+    } else if (state_ == State::kActive && touch_down) {
+      state_ = State::kIdle;
+      cooldown_left_ = p_.cooldown;
+    }
+    return state_ == State::kActive ? ReflexBoost{p_.hip_boost, p_.knee_boost} : ReflexBoost{};
+  }
+
+  /// Arms the reflex from the robot's own detections; ignored unless idle and
+  /// out of cool-down. Returns true if it armed.
+  bool arm_from_detection() noexcept { return arm(); }
+
+  /// Back to idle with no cool-down; fired_count() is kept.
+  void reset() noexcept {
+    state_ = State::kIdle;
+    cooldown_left_ = 0;
+    was_in_swing_ = true;
+  }
+
+  State state() const noexcept { return state_; }
+  /// Armed and waiting for the stepping leg's next lift-off.
+  bool armed() const noexcept { return state_ == State::kArmed; }
+  /// In the boosted swing.
+  bool active() const noexcept { return state_ == State::kActive; }
+  /// Seconds of cool-down left, >= 0.
+  Scalar cooldown_left() const noexcept { return cooldown_left_; }
+  /// Number of boosted swings so far.
+  long fired_count() const noexcept { return fired_; }
+  Index leg() const noexcept { return p_.leg; }
+  const Params& params() const noexcept { return p_; }
+
+ private:
+  bool arm() noexcept {
+    if (state_ != State::kIdle || cooldown_left_ > 0) return false;
+    state_ = State::kArmed;
+    return true;
+  }
+
+  Params p_;
+  State state_ = State::kIdle;
+  Scalar cooldown_left_ = 0;
+  // Starts true so a leg already in swing at the first tick is taken as
+  // mid-swing, not as a lift-off: a boost never covers only part of a swing.
+  bool was_in_swing_ = true;
+  long fired_ = 0;
+};
+
+}  // namespace hurdle
