@@ -21,3 +21,6 @@
 #include "hurdle/detection.hpp"
 #include "hurdle/raw/stride_divider.hpp"
 #include "hurdle/controller.hpp"
+#include "hurdle/cpg/gait.hpp"
+#include "hurdle/cpg/hopf_cpg.hpp"
+#include "hurdle/cpg/reflex.hpp"
