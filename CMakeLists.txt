@@ -42,7 +42,9 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hurdleConfig.cmake
 if(HURDLE_BUILD_TESTS OR HURDLE_BUILD_EXAMPLES OR HURDLE_BUILD_BENCHMARKS)
   add_library(hurdle_warnings INTERFACE)
   target_compile_options(hurdle_warnings INTERFACE
-    $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
+    $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>
+    # GCC 12 reports false stringop-overflow warnings inside Eigen's SSE code.
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-stringop-overflow>)
 endif()
 
 if(HURDLE_BUILD_TESTS)

@@ -1,0 +1,322 @@
+// SPDX-License-Identifier: MIT
+// Predictors and rate schedules against closed forms: LMS convergence and
+// its Eq. 5.1 rate, Newton as exact least squares, the incremental inverse
+// against a direct one, a 10^6-update run, the experience curve and the
+// confidence fixed point.
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "hurdle/predict/lms.hpp"
+#include "hurdle/predict/newton.hpp"
+#include "hurdle/predict/nlms.hpp"
+#include "hurdle/predict/rate.hpp"
+#include "hurdle/predict/rls.hpp"
+#include "support/catch.hpp"
+
+using namespace hurdle;
+using hurdle_test::Approx;
+
+namespace {
+
+Vector random_input(std::mt19937& rng, Index features) {
+  std::uniform_real_distribution<Scalar> uni(-1.0, 1.0);
+  Vector u(features + 1);
+  u(0) = 1.0;
+  for (Index k = 1; k <= features; ++k) u(k) = uni(rng);
+  return u;
+}
+
+template <class P>
+void one_iteration(P& p, Index j, const Vector& u, const Vector& y, Scalar mu_value) {
+  Vector h(y.size()), d(y.size());
+  p.observe(j, u);
+  p.predict(j, u, h);
+  d = y - h;
+  const Vector mu = Vector::Constant(y.size(), mu_value);
+  p.learn(j, u, d, mu);
+}
+
+}  // namespace
+
+TEST_CASE("LMS converges to a known affine map", "[predict][lms]") {
+  const GridShape shape{2, 3, 3};
+  Lms::Params params;
+  params.fixed_rate = 0.1;  // 0.1 * ||u||^2 <= 0.4 < 2: stable
+  Lms lms(shape, params);
+  Matrix truth(4, 2);
+  truth << 0.5, -0.2, 1.0, 0.3, -0.7, 0.0, 0.25, 2.0;
+  std::mt19937 rng(7);
+  for (int n = 0; n < 3000; ++n) {
+    const Index j = n % 3;
+    const Vector u = random_input(rng, 3);
+    one_iteration(lms, j, u, truth.transpose() * u, lms.max_rate(j));
+  }
+  for (Index j = 0; j < 3; ++j) {
+    const Matrix w = lms.weights().middleCols(j * 2, 2);
+    CHECK((w - truth).cwiseAbs().maxCoeff() < 1e-8);
+  }
+}
+
+TEST_CASE("LMS static rate is 1 / (100 lambda_max) of the first 10 inputs (Eq. 5.1)", "[predict][lms]") {
+  const GridShape shape{1, 2, 1};
+  Lms::Params params;
+  params.rate_divisor = 100.0;
+  Lms lms(shape, params);
+  // Five inputs [1, 0] and five [1, 2]: R = [[1, 1], [1, 2]], whose largest
+  // eigenvalue is (3 + sqrt 5) / 2.
+  for (int n = 0; n < 10; ++n) {
+    Vector u(2);
+    u << 1.0, n % 2 == 0 ? 0.0 : 2.0;
+    lms.observe(0, u);
+  }
+  const Scalar lambda_max = (3.0 + std::sqrt(5.0)) / 2.0;
+  CHECK(lms.max_rate(0) == Approx(1.0 / (100.0 * lambda_max)).epsilon(1e-12));
+  // Calibration is over: an 11th, very different input changes nothing.
+  Vector big(2);
+  big << 1.0, 50.0;
+  lms.observe(0, big);
+  CHECK(lms.max_rate(0) == Approx(1.0 / (100.0 * lambda_max)).epsilon(1e-12));
+  // Phase 1 has seen nothing yet.
+  CHECK(lms.max_rate(1) == 0.0);
+
+  SECTION("the slow variant is ten times smaller, and a 9-input case matches an eigen-solver") {
+    const GridShape bioloid{10, 16, 8};
+    Lms::Params slow;
+    slow.rate_divisor = 1000.0;
+    Lms lms_slow(bioloid, slow);
+    std::mt19937 rng(3);
+    Matrix r = Matrix::Zero(9, 9);
+    for (int n = 0; n < 10; ++n) {
+      const Vector u = random_input(rng, 8);
+      r += u * u.transpose();
+      lms_slow.observe(5, u);
+    }
+    r /= 10.0;
+    Eigen::SelfAdjointEigenSolver<Matrix> solver(r);
+    CHECK(lms_slow.max_rate(5) == Approx(1.0 / (1000.0 * solver.eigenvalues().maxCoeff())).epsilon(1e-10));
+  }
+}
+
+TEST_CASE("Newton with mu = 1 and no forgetting solves least squares exactly", "[predict][newton]") {
+  const GridShape shape{3, 1, 4};
+  Newton::Params params;
+  params.forgetting = 1.0;
+  params.initial_inverse = 1e9;  // H_0 = 1e-9 I: a negligible ridge
+  Newton newton(shape, params);
+  std::mt19937 rng(11);
+  std::normal_distribution<Scalar> noise(0.0, 0.1);
+  const int m = 60;
+  Matrix a(m, 5), b(m, 3);
+  for (int n = 0; n < m; ++n) {
+    const Vector u = random_input(rng, 4);
+    Vector y(3);
+    for (int i = 0; i < 3; ++i) y(i) = std::sin(1.0 + i) + u.dot(Vector::LinSpaced(5, -1.0, 1.0 + i)) + noise(rng);
+    a.row(n) = u.transpose();
+    b.row(n) = y.transpose();
+    one_iteration(newton, 0, u, y, 1.0);
+  }
+  const Matrix least_squares = a.colPivHouseholderQr().solve(b);
+  CHECK((newton.weights() - least_squares).cwiseAbs().maxCoeff() < 1e-6);
+}
+
+TEST_CASE("The incremental inverse Hessian matches a direct inverse", "[predict][newton]") {
+  const GridShape shape{1, 1, 3};
+  Newton::Params params;
+  params.forgetting = 0.9;
+  params.initial_inverse = 10.0;
+  params.regularization = 0.01;
+  Newton newton(shape, params);
+  // The same recurrence written on H itself: H <- lambda H + u u^T, then the
+  // cycling regulariser rho e_k e_k^T, k = update count mod 4.
+  Matrix h = Matrix::Identity(4, 4) / params.initial_inverse;
+  const Scalar rho = (1.0 - params.forgetting) * params.regularization * 4.0;
+  std::mt19937 rng(5);
+  for (int n = 0; n < 200; ++n) {
+    const Vector u = random_input(rng, 3);
+    newton.observe(0, u);
+    h = params.forgetting * h + u * u.transpose();
+    h(n % 4, n % 4) += rho;
+  }
+  const Matrix direct = h.ldlt().solve(Matrix::Identity(4, 4));
+  const Matrix incremental = newton.inverse_hessian(0);
+  CHECK((incremental - direct).cwiseAbs().maxCoeff() < 1e-9 * direct.cwiseAbs().maxCoeff());
+}
+
+TEST_CASE("10^6 inverse-Hessian updates at forgetting 0.999 stay finite, symmetric and bounded",
+          "[predict][newton][rls][long]") {
+  const GridShape shape{1, 1, 8};
+  Newton::Params np;
+  np.forgetting = 0.999;
+  Newton newton(shape, np);
+  Rls::Params rp;
+  rp.min_forgetting = 0.999;
+  Rls rls(shape, rp);
+  std::mt19937 rng(17);
+  std::normal_distribution<Scalar> noise(0.0, 0.01);
+  Vector u = Vector::Zero(9), h(1), d(1), mu = Vector::Ones(1), y(1);
+  for (int n = 0; n < 1000000; ++n) {
+    // Stride-like inputs: nearly the same every time, so most directions are
+    // barely excited, the case where an unregularised inverse winds up.
+    u(0) = 1.0;
+    for (Index k = 1; k < 9; ++k) u(k) = 0.3 * std::cos(0.7 * static_cast<Scalar>(k)) + noise(rng);
+    y(0) = 0.5 + 0.2 * u(1) + noise(rng);
+    newton.observe(0, u);
+    newton.predict(0, u, h);
+    d = y - h;
+    newton.learn(0, u, d, mu);
+    rls.predict(0, u, h);
+    d = y - h;
+    rls.learn(0, u, d, mu);
+  }
+  for (const Matrix& p : {newton.inverse_hessian(0), rls.inverse_hessian(0)}) {
+    REQUIRE(p.allFinite());
+    CHECK((p - p.transpose()).cwiseAbs().maxCoeff() == 0.0);
+    Eigen::SelfAdjointEigenSolver<Matrix> solver(p);
+    CHECK(solver.eigenvalues().minCoeff() > 0.0);
+    // H >= ~delta I in every direction, so P <= ~1 / delta = 1000.
+    CHECK(solver.eigenvalues().maxCoeff() < 2.0 / np.regularization);
+  }
+  CHECK(newton.weights().allFinite());
+  CHECK(rls.weights().allFinite());
+  // Both still predict the target: 0.5 + 0.2 u1.
+  newton.predict(0, u, h);
+  CHECK(std::abs(h(0) - (0.5 + 0.2 * u(1))) < 0.05);
+}
+
+TEST_CASE("NLMS with step 1 removes the whole error at the current input", "[predict][nlms]") {
+  const GridShape shape{2, 1, 3};
+  Nlms::Params params;
+  params.step = 1.0;
+  params.epsilon = 1e-12;
+  Nlms nlms(shape, params);
+  Vector u(4), y(2), h(2);
+  u << 1.0, 0.5, -2.0, 3.0;
+  y << 0.7, -0.1;
+  one_iteration(nlms, 0, u, y, nlms.max_rate(0));
+  nlms.predict(0, u, h);
+  CHECK(h(0) == Approx(0.7).margin(1e-9));
+  CHECK(h(1) == Approx(-0.1).margin(1e-9));
+}
+
+TEST_CASE("Newton at forgetting lambda removes 1 - lambda of an error at a repeated input", "[predict][newton]") {
+  // Steady state for a repeated input u: H = u u^T / (1 - lambda) along u,
+  // so u^T P u = 1 - lambda: the fraction one full step removes.
+  const GridShape shape{1, 1, 0};  // bias only: u = [1]
+  Newton::Params params;
+  params.forgetting = 0.5;
+  params.regularization = 0.0;
+  Newton newton(shape, params);
+  Vector u = Vector::Ones(1), y = Vector::Zero(1), h(1);
+  for (int n = 0; n < 60; ++n) one_iteration(newton, 0, u, y, 1.0);
+  y(0) = 1.0;  // a step in the target
+  one_iteration(newton, 0, u, y, 1.0);
+  newton.predict(0, u, h);
+  CHECK(h(0) == Approx(0.5).epsilon(1e-6));
+}
+
+TEST_CASE("Experience follows the Gompertz curve of Eq. 3.20", "[predict][rate]") {
+  CHECK(experience(50.0) == Approx(std::exp(-0.1)).epsilon(1e-14));  // 0.9048
+  CHECK(experience(0.0) < 1e-300);                                  // exp(-0.1 e^10) = exp(-2202.6)
+  CHECK(experience(25.0) == Approx(std::exp(-0.1 * std::exp(5.0))).epsilon(1e-12));  // 3.6e-7
+  CHECK(experience(30.0) < 0.005);
+  CHECK(experience(100.0) == Approx(1.0 - 0.1 * std::exp(-10.0)).epsilon(1e-9));
+}
+
+TEST_CASE("Confidence converges to alpha2 / (1 - alpha1 (1 - e)^2) for a constant error", "[predict][rate]") {
+  const GridShape shape{2, 1, 1};
+  ConfidenceRate::Params params;  // alpha1 = 0.8, alpha2 = 0.2
+  ConfidenceRate rate(shape, params);
+  Vector d(2), mu(2);
+  d << 0.1, -0.01;
+  for (int n = 0; n < 400; ++n) rate.update(0, d, 0.4, mu);
+  // e = 0.1:  0.2 / (1 - 0.8 * 0.81)   = 0.2 / 0.352   = 0.568182
+  // e = 0.01: 0.2 / (1 - 0.8 * 0.9801) = 0.2 / 0.21592 = 0.926269
+  CHECK(rate.confidence()(0) == Approx(0.2 / 0.352).epsilon(1e-9));
+  CHECK(rate.confidence()(1) == Approx(0.2 / 0.21592).epsilon(1e-9));
+  CHECK(rate.steady_confidence(0.1) == Approx(0.2 / 0.352).epsilon(1e-12));
+  // mu = eta (1 - beta) from the confidence before the last update (a fixed point: the same).
+  CHECK(mu(0) == Approx(0.4 * (1.0 - 0.2 / 0.352)).epsilon(1e-9));
+}
+
+TEST_CASE("Confidence starts at 0, so the first rate is eta, and one spike barely moves e", "[predict][rate]") {
+  const GridShape shape{1, 1, 1};
+  ConfidenceRate rate(shape, ConfidenceRate::Params{});
+  Vector d = Vector::Constant(1, 0.01), mu(1);
+  rate.update(0, d, 0.5, mu);
+  CHECK(mu(0) == 0.5);
+  for (int n = 0; n < 99; ++n) rate.update(0, d, 0.5, mu);
+  const Scalar before = rate.confidence()(0);
+  d(0) = 0.3;  // an obstacle spike
+  rate.update(0, d, 0.5, mu);
+  // e becomes (9 * 0.01 + 0.3) / 10 = 0.039.
+  CHECK(rate.mean_error()(0) == Approx(0.039).epsilon(1e-12));
+  const Scalar eps = experience(101.0);
+  CHECK(rate.confidence()(0) == Approx(0.8 * (1 - 0.039) * (1 - 0.039) * before + 0.2 * eps).epsilon(1e-12));
+}
+
+TEST_CASE("Invalid predictor and schedule parameters are rejected with their names", "[predict][config]") {
+  const GridShape shape{2, 2, 2};
+  auto message_of = [](auto&& make) -> std::string {
+    try {
+      make();
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  Lms::Params lp;
+  lp.rate_divisor = 0.0;
+  CHECK(message_of([&] { Lms(shape, lp); }).find("rate_divisor") != std::string::npos);
+  Newton::Params np;
+  np.forgetting = 1.5;
+  CHECK(message_of([&] { Newton(shape, np); }).find("forgetting") != std::string::npos);
+  ConfidenceRate::Params cp;
+  cp.alpha1 = 0.7;  // + 0.2 != 1
+  CHECK(message_of([&] { ConfidenceRate(shape, cp); }).find("alpha1 + alpha2") != std::string::npos);
+  CHECK(message_of([&] { Lms(GridShape{0, 2, 2}, Lms::Params{}); }).find("sensors") != std::string::npos);
+  Nlms::Params nl;
+  nl.step = 2.0;
+  CHECK(message_of([&] { Nlms(shape, nl); }).find("step") != std::string::npos);
+}
+
+namespace {
+struct MissingLearn {
+  struct Params {};
+  MissingLearn(const GridShape&, const Params&) {}
+  void observe(Index, ConstVectorView) noexcept {}
+  void predict(Index, ConstVectorView, VectorView) const noexcept {}
+  Scalar max_rate(Index) const noexcept { return 1; }
+  const Matrix& weights() const noexcept { return w; }
+  template <class V>
+  void visit_state(V&) {}
+  Matrix w;
+};
+struct ThrowingPredict : MissingLearn {
+  using MissingLearn::MissingLearn;
+  void predict(Index, ConstVectorView, VectorView) const {}  // not noexcept
+  void learn(Index, ConstVectorView, ConstVectorView, ConstVectorView) noexcept {}
+};
+}  // namespace
+
+TEST_CASE("Predictor and RateSchedule concepts accept the models and reject impostors", "[predict][concept]") {
+  STATIC_REQUIRE(is_predictor_v<Lms>);
+  STATIC_REQUIRE(is_predictor_v<Nlms>);
+  STATIC_REQUIRE(is_predictor_v<Newton>);
+  STATIC_REQUIRE(is_predictor_v<Rls>);
+  STATIC_REQUIRE_FALSE(is_predictor_v<MissingLearn>);
+  STATIC_REQUIRE_FALSE(is_predictor_v<ThrowingPredict>);
+  STATIC_REQUIRE_FALSE(is_predictor_v<int>);
+  STATIC_REQUIRE(is_rate_schedule_v<ConstantRate>);
+  STATIC_REQUIRE(is_rate_schedule_v<ConfidenceRate>);
+  STATIC_REQUIRE_FALSE(is_rate_schedule_v<Lms>);
+#if HURDLE_HAS_CONCEPTS
+  STATIC_REQUIRE(Predictor<Lms>);
+  STATIC_REQUIRE_FALSE(Predictor<MissingLearn>);
+  STATIC_REQUIRE(RateSchedule<ConfidenceRate>);
+#endif
+}
