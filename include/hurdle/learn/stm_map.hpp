@@ -1,0 +1,230 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// The dissertation's short-term-memory learning map: activation and STM cells, the learned weight map and the output bl.
+#pragma once
+
+#include <cmath>
+
+#include "hurdle/learn/concept.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle {
+
+/// Short-term-memory learning map (dissertation section 3.2, Eqs. 3.24-3.30).
+/// Models hurdle::LearningMap.
+///
+/// One activation cell x_act, one STM cell x_stm and one weight w per
+/// (sensor i, phase j) cell, stored phase-major (GridShape::cell), so the n_s
+/// cells of a phase are one contiguous block:
+///   tau_act  dx_act/dt = -x_act + o                            (3.24)
+///   tau_stm  dx_stm/dt = -x_stm + x_act                        (3.25)
+///   tau_stm = T_s (r + (D - r) / (1 + e^{k (x_act - x_stm)}))   (3.26)
+///   dw_ij = delta x_stm_ij (|w_ij| + c) alpha_stm, then ||w_j|| = 1  (3.27-3.28)
+///   s_j = sum_i w_ij |x_stm_ij|                                (3.29)
+///   tau_bl  dbl/dt = -bl + s_j                                 (3.30)
+/// With the defaults T_s = 1 s, r = 1, D = 3, k = 100 this is (3.26) as
+/// printed, tau_stm = 1 + 2 / (1 + e^d), d = 100 (x_act - x_stm).
+///
+/// The STM time constant. (3.26) as printed keeps tau_stm in (1, 3) s: -> 1
+/// while the activation is above the memory (rise), -> 3 while it is below
+/// (decay), 2 where they are equal. (The text's "tau_stm will converge to 0"
+/// does not match the formula; we follow the formula.) Is a 3:1 asymmetry
+/// enough to keep the approach's pattern until the paw hits the obstacle
+/// one or two strides later? For a 1 s stride and a cell detected during
+/// one stride (o = 1 held for 1 s, fast activation), the memory rises to
+/// 1 - e^{-1} = 0.63 and keeps 0.63 e^{-1/3} = 0.45 one stride later and
+/// 0.63 e^{-2/3} = 0.32 two strides later; every decaying cell loses the same
+/// factor, and the per-phase normalisation of the weights makes the learned
+/// map depend on the pattern's shape, not its scale. So the printed form is
+/// kept as the default. For slower gaits or later learning signals the
+/// whole curve can be stretched by `stm_time_scale`, and the rise and decay
+/// constants can be set apart (`stm_tau_rise`, `stm_tau_decay`).
+///
+/// Integration, every controller tick (0.5-5 ms). All cells are advanced,
+/// not only those of the current phase, since every memory must decay.
+///   - Activation cells and bl are linear with constant tau and an input held
+///     over the tick (o is held between set_novelty calls; s_j is taken at
+///     the start of the tick), so they use the exact solution,
+///     x <- u + (x - u) e^{-dt/tau}.
+///   - STM cells: tau_stm is frozen over the tick at its value for the
+///     activation just computed and the memory at the start of the tick, and
+///     the same exact exponential step is taken towards that activation.
+///   Every step multiplies the distance to its target by e^{-dt/tau} in
+///   (0, 1), so it is unconditionally stable for any dt > 0 and tau > 0, and
+///   never overshoots: an STM cell moves monotonically between its old value
+///   and the activation, so rise and decay regimes cannot chatter. Freezing
+///   tau_stm is a first-order splitting; since tau_stm >= T_s r (1 s by
+///   default) and dt <= 5 ms, dt / tau_stm <= 0.005 and the error per tick
+///   is small (the tests compare against the closed-form solutions).
+///   The logistic is evaluated from e^{-|d|} only, so it cannot overflow
+///   for any steepness or activation.
+///
+/// Real time: the constructor allocates everything; set_novelty, integrate
+/// and learn never allocate and never throw.
+class StmMap {
+ public:
+  struct Params {
+    Scalar tau_act = 0.05;         ///< tau_act of (3.24), s, finite > 0
+    Scalar tau_bl = 0.2;           ///< tau_bl of (3.30), s, finite > 0
+    Scalar stm_time_scale = 1.0;   ///< T_s, multiplies tau_stm of (3.26), s, finite > 0
+    Scalar stm_tau_rise = 1.0;     ///< r, tau_stm / T_s while x_act >> x_stm, finite > 0
+    Scalar stm_tau_decay = 3.0;    ///< D, tau_stm / T_s while x_act << x_stm, finite >= stm_tau_rise
+    Scalar stm_steepness = 100.0;  ///< k, the 100 of d in (3.26), 1 / (unit of o), finite > 0
+    Scalar alpha_stm = 0.5;        ///< alpha_stm of (3.28), dimensionless, finite > 0
+    Scalar c = 0.1;                ///< c of (3.28), starts learning from w = 0, finite > 0
+    Scalar cooldown = 1.0;         ///< s after an accepted signal during which others are ignored, finite >= 0
+  };
+
+  /// @throws ConfigError naming the parameter and its bound.
+  StmMap(const GridShape& shape, const Params& params)
+      : shape_(checked(shape, params)),
+        params_(params),
+        held_(Vector::Zero(shape_.cells())),
+        act_(Vector::Zero(shape_.cells())),
+        stm_(Vector::Zero(shape_.cells())),
+        w_(Vector::Zero(shape_.cells())),
+        work_(Vector::Zero(shape_.cells())) {}
+
+  /// Holds phase j's novelty output as the input o of its n_s activation
+  /// cells until phase j's next set_novelty, one stride later (3.24). The
+  /// magnitude |o_ij| is taken, so a signed detection may be passed.
+  /// @return false, holding nothing, if j is outside [0, n_p), o is not of
+  ///         size n_s or o has a non-finite value.
+  [[nodiscard]] bool set_novelty(Index j, ConstVectorView o) noexcept {
+    if (j < 0 || j >= shape_.phases || o.size() != shape_.sensors || !o.allFinite()) return false;
+    held_.segment(j * shape_.sensors, shape_.sensors) = o.cwiseAbs();
+    return true;
+  }
+
+  /// Advances every activation and STM cell, then bl towards s_j, by dt
+  /// (Eqs. 3.24-3.26, 3.29-3.30), and runs down the learning cool-down.
+  /// @param j   the stride phase the robot is in now, [0, n_p)
+  /// @param dt  the tick, s, finite > 0
+  /// @return false, changing nothing, for an invalid j or dt.
+  [[nodiscard]] bool integrate(Index j, Scalar dt) noexcept {
+    if (j < 0 || j >= shape_.phases || !(dt > 0) || !std::isfinite(dt)) return false;
+    if (dt != cached_dt_) {
+      cached_dt_ = dt;
+      act_decay_ = std::exp(-dt / params_.tau_act);
+      bl_decay_ = std::exp(-dt / params_.tau_bl);
+    }
+    const Scalar s = synapse(j);
+
+    act_.array() = held_.array() + (act_.array() - held_.array()) * act_decay_;
+
+    // 1 / (1 + e^d) from e^{-|d|} <= 1: for d >= 0 it is e^{-d} / (1 + e^{-d}).
+    auto logistic = work_.array();
+    logistic = (-params_.stm_steepness * (act_.array() - stm_.array()).abs()).exp();
+    logistic = (act_.array() >= stm_.array()).select(logistic / (Scalar(1) + logistic), Scalar(1) / (Scalar(1) + logistic));
+    const Scalar rise = params_.stm_time_scale * params_.stm_tau_rise;
+    const Scalar span = params_.stm_time_scale * (params_.stm_tau_decay - params_.stm_tau_rise);
+    // work_ now holds e^{-dt / tau_stm} per cell.
+    logistic = (-dt / (rise + span * logistic)).exp();
+    stm_.array() = act_.array() + (stm_.array() - act_.array()) * logistic;
+
+    bl_ = s + (bl_ - s) * bl_decay_;
+    cooldown_left_ = cooldown_left_ > dt ? cooldown_left_ - dt : Scalar(0);
+    return true;
+  }
+
+  /// Applies a learning signal (3.27)-(3.28): w_ij += delta x_stm_ij
+  /// (|w_ij| + c) alpha_stm for every cell, then normalises each phase's
+  /// weight vector over its n_s sensors to unit norm (an all-zero vector is
+  /// left at zero), and starts the cool-down.
+  /// @param delta  +1 "paw placement" (lengthen the stride), -1 "paw
+  ///               extension" (shorten it)
+  /// @return false, changing nothing, for delta not +-1 or during the
+  ///         cool-down of a previous signal (one encounter, one signal).
+  [[nodiscard]] bool learn(int delta) noexcept {
+    if ((delta != 1 && delta != -1) || cooldown_left_ > 0) return false;
+    const Scalar step = static_cast<Scalar>(delta) * params_.alpha_stm;
+    w_.array() += step * stm_.array() * (w_.array().abs() + params_.c);
+    for (Index j = 0; j < shape_.phases; ++j) {
+      auto wj = w_.segment(j * shape_.sensors, shape_.sensors);
+      const Scalar norm = wj.norm();
+      if (norm > 0) wj /= norm;
+    }
+    cooldown_left_ = params_.cooldown;
+    return true;
+  }
+
+  /// bl of (3.30): the stride-length change, to be amplified by k_bl.
+  Scalar output() const noexcept { return bl_; }
+  /// s_j of (3.29) for the present memory, j in [0, n_p).
+  Scalar synapse(Index j) const noexcept {
+    const Index n = shape_.sensors;
+    return w_.segment(j * n, n).dot(stm_.segment(j * n, n).cwiseAbs());
+  }
+  /// w per cell (flat cell index), each phase's block of unit norm or zero.
+  const Vector& weights() const noexcept { return w_; }
+  /// x_act per cell (flat cell index).
+  const Vector& activation() const noexcept { return act_; }
+  /// x_stm per cell (flat cell index).
+  const Vector& memory() const noexcept { return stm_; }
+  /// The held novelty magnitudes o per cell (flat cell index).
+  const Vector& held_novelty() const noexcept { return held_; }
+  /// Seconds of cool-down left before the next learning signal counts.
+  Scalar cooldown_left() const noexcept { return cooldown_left_; }
+  const GridShape& shape() const noexcept { return shape_; }
+  const Params& params() const noexcept { return params_; }
+
+  /// Calls v("name", member) for the whole state: weights, activations,
+  /// memories, held novelty, bl and the cool-down timer.
+  template <class Visitor>
+  void visit_state(Visitor&& v) {
+    visit_state_impl(*this, v);
+  }
+  template <class Visitor>
+  void visit_state(Visitor&& v) const {
+    visit_state_impl(*this, v);
+  }
+
+ private:
+  template <class Self, class Visitor>
+  static void visit_state_impl(Self& self, Visitor& v) {
+    v("weights", self.w_);
+    v("activation", self.act_);
+    v("memory", self.stm_);
+    v("held_novelty", self.held_);
+    v("bl", self.bl_);
+    v("cooldown_left", self.cooldown_left_);
+  }
+
+  // Runs before any member is sized, so a bad configuration throws first.
+  static const GridShape& checked(const GridShape& shape, const Params& p) {
+    constexpr const char* where = "StmMap";
+    detail::check_shape(shape, where);
+    const auto positive = [](Scalar value, const char* name) {
+      detail::require(value > 0 && std::isfinite(value), "StmMap", name, "finite and > 0", value);
+    };
+    positive(p.tau_act, "tau_act");
+    positive(p.tau_bl, "tau_bl");
+    positive(p.stm_time_scale, "stm_time_scale");
+    positive(p.stm_tau_rise, "stm_tau_rise");
+    detail::require(p.stm_tau_decay >= p.stm_tau_rise && std::isfinite(p.stm_tau_decay), where, "stm_tau_decay",
+                    "finite and >= stm_tau_rise", p.stm_tau_decay);
+    positive(p.stm_steepness, "stm_steepness");
+    positive(p.alpha_stm, "alpha_stm");
+    positive(p.c, "c");
+    detail::require(p.cooldown >= 0 && std::isfinite(p.cooldown), where, "cooldown", "finite and >= 0", p.cooldown);
+    return shape;
+  }
+
+  GridShape shape_;
+  Params params_;
+  Vector held_;  // o, held per cell
+  Vector act_;   // x_act
+  Vector stm_;   // x_stm
+  Vector w_;
+  Vector work_;  // per-tick scratch: the logistic, then e^{-dt / tau_stm}
+  Scalar bl_ = 0;
+  Scalar cooldown_left_ = 0;
+  // e^{-dt/tau} of the linear cells, recomputed only when dt changes.
+  Scalar cached_dt_ = 0;
+  Scalar act_decay_ = 1;
+  Scalar bl_decay_ = 1;
+};
+
+static_assert(is_learning_map_v<StmMap>, "StmMap must model hurdle::LearningMap: see hurdle/learn/concept.hpp");
+
+}  // namespace hurdle

@@ -1,0 +1,434 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// Learning-map tests: STM dynamics, weight learning, synapses and bl against closed forms and hand-worked sequences.
+
+// Eigen's allocation check is an eigen_assert, compiled out under NDEBUG; count
+// failed assertions ourselves so the no-allocation test also holds in Release.
+#define EIGEN_RUNTIME_NO_MALLOC
+namespace hurdle_test {
+inline int eigen_assert_failures = 0;
+}
+#define eigen_assert(x)                               \
+  do {                                                \
+    if (!(x)) ++::hurdle_test::eigen_assert_failures; \
+  } while (false)
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <type_traits>
+
+#include "hurdle/learn/stm_map.hpp"
+#include "support/catch.hpp"
+
+using hurdle::GridShape;
+using hurdle::Index;
+using hurdle::Scalar;
+using hurdle::StmMap;
+using hurdle::Vector;
+using hurdle_test::Approx;
+
+namespace {
+
+Vector vec(std::initializer_list<Scalar> values) {
+  Vector v(static_cast<Index>(values.size()));
+  Index k = 0;
+  for (Scalar x : values) v[k++] = x;
+  return v;
+}
+
+void run(StmMap& m, Index j, Scalar dt, int ticks) {
+  for (int t = 0; t < ticks; ++t) REQUIRE(m.integrate(j, dt));
+}
+
+/// Overwrites one Vector member through the non-const visit_state (as a loader would).
+void set_member(StmMap& m, const std::string& name, const Vector& value) {
+  m.visit_state([&](const char* member_name, auto& member) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Vector>) {
+      if (name == member_name) member = value;
+    }
+  });
+}
+
+/// A map whose activation follows o within one tick (tau_act << dt), so
+/// the STM cells see a step input and (3.25) has a closed-form solution.
+StmMap::Params instant_activation() {
+  StmMap::Params p;
+  p.tau_act = 1e-6;
+  return p;
+}
+
+std::string config_message(const StmMap::Params& p, GridShape shape = GridShape{2, 2, 0}) {
+  try {
+    StmMap m(shape, p);
+  } catch (const hurdle::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool mentions(const std::string& message, const char* a, const char* b = "") {
+  return message.find(a) != std::string::npos && message.find(b) != std::string::npos;
+}
+
+}  // namespace
+
+TEST_CASE("activation cells follow the held novelty with tau_act (3.24)", "[learn][stm]") {
+  StmMap::Params p;
+  p.tau_act = 0.1;
+  StmMap m(GridShape{1, 2, 0}, p);
+  REQUIRE(m.set_novelty(0, vec({-0.8})));  // magnitude taken: o = 0.8
+  CHECK(m.held_novelty()[0] == 0.8);
+  // Exact solution x_act(t) = o (1 - e^{-t / tau_act}); the robot is in
+  // phase 1 meanwhile: phase 0's cells are integrated all the same.
+  run(m, 1, 1e-3, 100);
+  CHECK(m.activation()[0] == Approx(0.8 * (1 - std::exp(-1.0))).epsilon(1e-12));  // 0.505696
+  run(m, 1, 1e-3, 200);
+  CHECK(m.activation()[0] == Approx(0.8 * (1 - std::exp(-3.0))).epsilon(1e-12));  // 0.760170
+  CHECK(m.activation()[1] == 0.0);
+  // o is held until phase 0's next set_novelty; setting phase 1 leaves it.
+  REQUIRE(m.set_novelty(1, vec({0.5})));
+  CHECK(m.held_novelty()[0] == 0.8);
+  REQUIRE(m.set_novelty(0, vec({0.0})));
+  const Scalar a0 = m.activation()[0];
+  run(m, 0, 1e-3, 50);
+  CHECK(m.activation()[0] == Approx(a0 * std::exp(-0.5)).epsilon(1e-12));
+  CHECK(m.activation()[1] == Approx(0.5 * (1 - std::exp(-0.5))).epsilon(1e-12));
+}
+
+TEST_CASE("STM rises with tau ~ 1 s and decays with tau ~ 3 s, as (3.26) predicts", "[learn][stm]") {
+  StmMap m(GridShape{2, 1, 0}, instant_activation());
+  REQUIRE(m.set_novelty(0, vec({1.0, 0.0})));
+  // Rise: x_act = 1 from the first tick; while 1 - x_stm > 0.3, d > 30 and
+  // tau_stm = 1 + 2 / (1 + e^d) = 1 to 1e-12, so x_stm(t) = 1 - e^{-t}.
+  run(m, 0, 1e-3, 500);
+  CHECK(m.memory()[0] == Approx(1 - std::exp(-0.5)).epsilon(1e-9));  // 0.393469
+  run(m, 0, 1e-3, 500);
+  const Scalar peak = m.memory()[0];
+  CHECK(peak == Approx(1 - std::exp(-1.0)).epsilon(1e-9));  // 0.632121
+  // A symmetric tau = 3 would have reached only 1 - e^{-1/3} = 0.28.
+  CHECK(peak > 2 * (1 - std::exp(-1.0 / 3.0)));
+  CHECK(m.memory()[1] == 0.0);
+
+  // Decay: o = 0, x_act = 0 from the next tick; d = -100 x_stm < -30 and
+  // tau_stm = 3 to 1e-12, so x_stm(t) = peak e^{-t/3}: one and two 1 s
+  // strides after the detection the memory still holds 0.453 and 0.325.
+  REQUIRE(m.set_novelty(0, vec({0.0, 0.0})));
+  run(m, 0, 1e-3, 1000);
+  CHECK(m.memory()[0] == Approx(peak * std::exp(-1.0 / 3.0)).epsilon(1e-9));
+  CHECK(m.memory()[0] == Approx(0.452934).epsilon(1e-5));
+  run(m, 0, 1e-3, 1000);
+  CHECK(m.memory()[0] == Approx(peak * std::exp(-2.0 / 3.0)).epsilon(1e-9));
+  CHECK(m.memory()[0] == Approx(0.3245415).epsilon(1e-5));
+  CHECK(m.activation()[0] == 0.0);
+}
+
+TEST_CASE("stm_time_scale stretches tau_stm; rise and decay constants can be set apart", "[learn][stm]") {
+  StmMap::Params p = instant_activation();
+  p.stm_time_scale = 2.0;
+  p.stm_tau_decay = 6.0;
+  StmMap m(GridShape{1, 1, 0}, p);
+  REQUIRE(m.set_novelty(0, vec({1.0})));
+  run(m, 0, 5e-3, 200);  // 1 s with tau = 2 * 1
+  const Scalar peak = m.memory()[0];
+  CHECK(peak == Approx(1 - std::exp(-0.5)).epsilon(1e-9));
+  REQUIRE(m.set_novelty(0, vec({0.0})));
+  run(m, 0, 5e-3, 200);  // 1 s with tau = 2 * 6
+  CHECK(m.memory()[0] == Approx(peak * std::exp(-1.0 / 12.0)).epsilon(1e-9));
+}
+
+TEST_CASE("the STM step is exact for any dt: 0.5 ms and 5 ms ticks agree", "[learn][stm]") {
+  StmMap fine(GridShape{1, 1, 0}, instant_activation());
+  StmMap coarse(GridShape{1, 1, 0}, instant_activation());
+  REQUIRE(fine.set_novelty(0, vec({1.0})));
+  REQUIRE(coarse.set_novelty(0, vec({1.0})));
+  run(fine, 0, 5e-4, 1000);
+  run(coarse, 0, 5e-3, 100);
+  // Both 0.5 s after a step: the exponential step is the closed form of a
+  // constant-tau segment, so the tick size does not enter.
+  CHECK(fine.memory()[0] == Approx(1 - std::exp(-0.5)).epsilon(1e-9));
+  CHECK(coarse.memory()[0] == Approx(1 - std::exp(-0.5)).epsilon(1e-9));
+}
+
+TEST_CASE("the logistic of (3.26) cannot overflow", "[learn][stm]") {
+  StmMap::Params p = instant_activation();
+  p.stm_steepness = 1e9;
+  StmMap m(GridShape{1, 1, 0}, p);
+  REQUIRE(m.set_novelty(0, vec({1e6})));
+  run(m, 0, 1e-3, 100);
+  CHECK(std::isfinite(m.memory()[0]));
+  CHECK(m.memory()[0] == Approx(1e6 * (1 - std::exp(-0.1))).epsilon(1e-9));
+  REQUIRE(m.set_novelty(0, vec({0.0})));
+  run(m, 0, 1e-3, 300);
+  CHECK(std::isfinite(m.memory()[0]));
+  CHECK(m.memory()[0] == Approx(1e6 * (1 - std::exp(-0.1)) * std::exp(-0.1)).epsilon(1e-9));
+}
+
+TEST_CASE("hand-computed weight updates (3.28) and per-phase normalisation", "[learn][weights]") {
+  StmMap::Params p;
+  p.alpha_stm = 0.5;
+  p.c = 0.1;
+  p.cooldown = 0;
+  StmMap m(GridShape{2, 3, 0}, p);
+  // Memory, flat index j * 2 + i: phase 0 (0.4, 0.2), phase 1 (0, 0.5), phase 2 (0, 0).
+  set_member(m, "memory", vec({0.4, 0.2, 0.0, 0.5, 0.0, 0.0}));
+
+  // delta = +1 from w = 0: dw = x c alpha = 0.05 x -> (0.02, 0.01), (0, 0.025);
+  // normalised (2, 1)/sqrt(5) and (0, 1); phase 2 stays 0 (all-zero: skipped).
+  REQUIRE(m.learn(+1));
+  const Vector& w = m.weights();
+  CHECK(w[0] == Approx(2 / std::sqrt(5.0)));
+  CHECK(w[1] == Approx(1 / std::sqrt(5.0)));
+  CHECK(w[2] == 0.0);
+  CHECK(w[3] == Approx(1.0));
+  CHECK(w[4] == 0.0);
+  CHECK(w[5] == 0.0);
+
+  // delta = -1: w00 = 0.894427 - 0.4 (0.894427 + 0.1) 0.5 = 0.695542,
+  // w10 = 0.447214 - 0.2 (0.447214 + 0.1) 0.5 = 0.392492, norm 0.798642
+  // -> (0.870906, 0.491450); w11 = 1 - 0.5 (1.1) 0.5 = 0.725 -> 1.
+  REQUIRE(m.learn(-1));
+  CHECK(w[0] == Approx(0.870906).epsilon(1e-5));
+  CHECK(w[1] == Approx(0.491450).epsilon(1e-5));
+  CHECK(w[2] == 0.0);
+  CHECK(w[3] == Approx(1.0));
+  CHECK(w.segment(0, 2).norm() == Approx(1.0));
+
+  // delta = -1 with phase 1's memory (1, 1): w01 = 0 - 1 (0 + 0.1) 0.5 = -0.05,
+  // w11 = 1 - 1 (1.1) 0.5 = 0.45, norm 0.452769 -> (-0.110432, 0.993884);
+  // phase 0: (0.676725, 0.432303) / 0.803022 = (0.842723, 0.538348).
+  set_member(m, "memory", vec({0.4, 0.2, 1.0, 1.0, 0.0, 0.0}));
+  REQUIRE(m.learn(-1));
+  CHECK(w[0] == Approx(0.842723).epsilon(1e-5));
+  CHECK(w[1] == Approx(0.538348).epsilon(1e-5));
+  CHECK(w[2] == Approx(-0.110432).epsilon(1e-5));
+  CHECK(w[3] == Approx(0.993884).epsilon(1e-5));
+  CHECK(w[4] == 0.0);
+  CHECK(w[5] == 0.0);
+  // s_j = sum_i w_ij |x_stm_ij| (3.29): 0.842723 * 0.4 + 0.538348 * 0.2 = 0.444759.
+  CHECK(m.synapse(0) == Approx(0.444759).epsilon(1e-5));
+  CHECK(m.synapse(1) == Approx(-0.110432 + 0.993884).epsilon(1e-5));
+  CHECK(m.synapse(2) == 0.0);
+
+  // delta = +1 on the negative w01 = -0.110432: the step grows with |w|,
+  // dw01 = 1 (0.110432 + 0.1) 0.5 = 0.105216 -> -0.005216, dw11 = (1.093884)
+  // 0.5 -> 1.540826, norm 1.540835 -> (-0.003385, 0.999994); phase 0:
+  // (1.031268, 0.602183) / 1.194210 = (0.863557, 0.504252).
+  REQUIRE(m.learn(+1));
+  CHECK(w[0] == Approx(0.863557).epsilon(1e-5));
+  CHECK(w[1] == Approx(0.504252).epsilon(1e-5));
+  CHECK(w[2] == Approx(-0.003385).epsilon(1e-3));
+  CHECK(w[3] == Approx(0.999994).epsilon(1e-6));
+}
+
+TEST_CASE("end to end: a held pattern is learned and bl converges to s_j with tau_bl (3.30)", "[learn][bl]") {
+  StmMap::Params p;
+  p.tau_act = 0.01;
+  p.tau_bl = 0.2;
+  p.cooldown = 0;
+  for (const Scalar dt : {5e-4, 5e-3}) {
+    CAPTURE(dt);
+    StmMap m(GridShape{2, 2, 0}, p);
+    REQUIRE(m.set_novelty(0, vec({0.3, -0.4})));
+    REQUIRE(m.set_novelty(1, vec({0.0, 0.0})));
+    // 60 s: activation and memory settle on (0.3, 0.4) (tau_stm -> 2 s near
+    // equilibrium, so the gap is below 0.4 e^{-30}).
+    run(m, 0, dt, static_cast<int>(std::lround(60.0 / dt)));
+    CHECK(m.memory()[0] == Approx(0.3).epsilon(1e-10));
+    CHECK(m.memory()[1] == Approx(0.4).epsilon(1e-10));
+    CHECK(m.output() == 0.0);  // no weights yet: s = 0
+
+    // From w = 0, delta = +1 gives w_0 = (0.3, 0.4) / 0.5 = (0.6, 0.8), so
+    // s_0 = 0.6 * 0.3 + 0.8 * 0.4 = 0.5; phase 1 has no memory and stays 0.
+    REQUIRE(m.learn(+1));
+    CHECK(m.weights()[0] == Approx(0.6).epsilon(1e-9));
+    CHECK(m.weights()[1] == Approx(0.8).epsilon(1e-9));
+    CHECK(m.synapse(0) == Approx(0.5).epsilon(1e-9));
+    CHECK(m.synapse(1) == 0.0);
+    // bl(t) = s (1 - e^{-t / tau_bl}).
+    run(m, 0, dt, static_cast<int>(std::lround(0.2 / dt)));
+    CHECK(m.output() == Approx(0.5 * (1 - std::exp(-1.0))).epsilon(1e-8));  // 0.316060
+    run(m, 0, dt, static_cast<int>(std::lround(0.8 / dt)));
+    const Scalar bl1 = m.output();
+    CHECK(bl1 == Approx(0.5 * (1 - std::exp(-5.0))).epsilon(1e-8));  // 0.496631
+    // In phase 1, s_1 = 0: bl decays as bl1 e^{-t / tau_bl}.
+    run(m, 1, dt, static_cast<int>(std::lround(0.4 / dt)));
+    CHECK(m.output() == Approx(bl1 * std::exp(-2.0)).epsilon(1e-8));
+  }
+}
+
+TEST_CASE("delta = -1 from zero weights gives a negative bl (a shorter stride)", "[learn][bl]") {
+  StmMap::Params p;
+  p.tau_bl = 0.1;
+  StmMap m(GridShape{2, 1, 0}, p);
+  set_member(m, "memory", vec({0.6, 0.8}));
+  set_member(m, "activation", vec({0.6, 0.8}));
+  set_member(m, "held_novelty", vec({0.6, 0.8}));  // an equilibrium: nothing moves
+  REQUIRE(m.learn(-1));
+  CHECK(m.weights()[0] == Approx(-0.6));
+  CHECK(m.weights()[1] == Approx(-0.8));
+  run(m, 0, 1e-3, 1000);  // 10 tau_bl
+  CHECK(m.output() == Approx(-1.0 * (1 - std::exp(-10.0))).epsilon(1e-9));
+  CHECK(m.memory()[0] == 0.6);
+}
+
+TEST_CASE("the cool-down ignores a repeated signal; delta not +-1 is ignored", "[learn][cooldown]") {
+  StmMap::Params p;
+  p.cooldown = 0.5;
+  StmMap m(GridShape{2, 1, 0}, p);
+  set_member(m, "memory", vec({0.3, 0.4}));
+
+  for (int bad : {0, 2, -2, 7}) {
+    CAPTURE(bad);
+    CHECK_FALSE(m.learn(bad));
+    CHECK(m.weights().isZero(0));
+    CHECK(m.cooldown_left() == 0.0);  // an ignored signal starts no cool-down
+  }
+
+  REQUIRE(m.learn(+1));
+  const Vector after_first = m.weights();
+  CHECK(m.cooldown_left() == 0.5);
+  CHECK_FALSE(m.learn(+1));
+  CHECK_FALSE(m.learn(-1));
+  CHECK(m.weights() == after_first);
+  run(m, 0, 0.01, 30);  // 0.3 s: 0.2 s of cool-down left
+  CHECK(m.cooldown_left() == Approx(0.2));
+  CHECK_FALSE(m.learn(-1));
+  CHECK(m.weights() == after_first);
+  run(m, 0, 0.01, 30);  // 0.6 s in all
+  CHECK(m.cooldown_left() == 0.0);
+  CHECK(m.learn(-1));
+  CHECK(m.weights() != after_first);
+}
+
+TEST_CASE("invalid inputs are refused and change nothing", "[learn]") {
+  StmMap m(GridShape{2, 2, 0}, StmMap::Params{});
+  REQUIRE(m.set_novelty(1, vec({0.1, 0.2})));
+  const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
+  CHECK_FALSE(m.set_novelty(-1, vec({1, 1})));
+  CHECK_FALSE(m.set_novelty(2, vec({1, 1})));
+  CHECK_FALSE(m.set_novelty(1, vec({1})));
+  CHECK_FALSE(m.set_novelty(1, vec({1, nan})));
+  CHECK(m.held_novelty() == vec({0, 0, 0.1, 0.2}));
+
+  CHECK_FALSE(m.integrate(0, 0.0));
+  CHECK_FALSE(m.integrate(0, -1e-3));
+  CHECK_FALSE(m.integrate(0, nan));
+  CHECK_FALSE(m.integrate(0, std::numeric_limits<Scalar>::infinity()));
+  CHECK_FALSE(m.integrate(2, 1e-3));
+  CHECK(m.activation().isZero(0));
+  REQUIRE(m.integrate(1, 1e-3));
+  CHECK_FALSE(m.activation().isZero(0));
+}
+
+TEST_CASE("visit_state names the whole state", "[learn]") {
+  const StmMap m(GridShape{2, 3, 0}, StmMap::Params{});
+  std::string names;
+  Index vector_sizes = 0;
+  m.visit_state([&](const char* name, const auto& member) {
+    names += std::string(name) + ",";
+    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Vector>) vector_sizes += member.size();
+  });
+  CHECK(names == "weights,activation,memory,held_novelty,bl,cooldown_left,");
+  CHECK(vector_sizes == 4 * 6);
+}
+
+namespace {
+// A LearningMap look-alike without memory().
+struct MissingMemory {
+  struct Params {};
+  MissingMemory(const GridShape&, const Params&) {}
+  bool set_novelty(Index, hurdle::ConstVectorView) noexcept { return true; }
+  bool integrate(Index, Scalar) noexcept { return true; }
+  bool learn(int) noexcept { return true; }
+  Scalar output() const noexcept { return 0; }
+  const Vector& weights() const noexcept { return v; }
+  const Vector& activation() const noexcept { return v; }
+  template <class V>
+  void visit_state(V&&) {}
+  Vector v;
+};
+// Complete, but its integrate may throw: not usable in the real-time loop.
+struct ThrowingIntegrate : MissingMemory {
+  using MissingMemory::MissingMemory;
+  bool integrate(Index, Scalar) { return true; }
+  const Vector& memory() const noexcept { return v; }
+};
+// Complete and noexcept: the positive control for the fakes above.
+struct CompleteFake : MissingMemory {
+  using MissingMemory::MissingMemory;
+  const Vector& memory() const noexcept { return v; }
+};
+}  // namespace
+
+TEST_CASE("StmMap models LearningMap; look-alikes missing a member do not", "[learn][concept]") {
+  static_assert(hurdle::is_learning_map_v<StmMap>);
+  static_assert(hurdle::is_learning_map_v<CompleteFake>);
+  static_assert(!hurdle::is_learning_map_v<MissingMemory>);
+  static_assert(!hurdle::is_learning_map_v<ThrowingIntegrate>);
+  static_assert(!hurdle::is_learning_map_v<int>);
+#if HURDLE_HAS_CONCEPTS
+  static_assert(hurdle::LearningMap<StmMap>);
+  static_assert(!hurdle::LearningMap<MissingMemory>);
+#endif
+  SUCCEED();
+}
+
+TEST_CASE("ConfigError names the parameter and its bound", "[learn]") {
+  CHECK(config_message(StmMap::Params{}).empty());
+  CHECK(mentions(config_message(StmMap::Params{}, GridShape{0, 2, 0}), "sensors"));
+  CHECK(mentions(config_message(StmMap::Params{}, GridShape{2, 0, 0}), "phases"));
+  struct Case {
+    Scalar StmMap::Params::*member;
+    Scalar value;
+    const char* name;
+    const char* bound;
+  };
+  const Case cases[] = {
+      {&StmMap::Params::tau_act, 0, "tau_act", "> 0"},
+      {&StmMap::Params::tau_act, std::numeric_limits<Scalar>::infinity(), "tau_act", "finite"},
+      {&StmMap::Params::tau_bl, -1, "tau_bl", "> 0"},
+      {&StmMap::Params::stm_time_scale, 0, "stm_time_scale", "> 0"},
+      {&StmMap::Params::stm_tau_rise, 0, "stm_tau_rise", "> 0"},
+      {&StmMap::Params::stm_tau_decay, 0.5, "stm_tau_decay", ">= stm_tau_rise"},
+      {&StmMap::Params::stm_steepness, 0, "stm_steepness", "> 0"},
+      {&StmMap::Params::alpha_stm, 0, "alpha_stm", "> 0"},
+      {&StmMap::Params::c, -0.1, "c ", "> 0"},
+      {&StmMap::Params::cooldown, -1, "cooldown", ">= 0"},
+      {&StmMap::Params::cooldown, std::numeric_limits<Scalar>::quiet_NaN(), "cooldown", "finite"},
+  };
+  for (const Case& k : cases) {
+    StmMap::Params p;
+    p.*k.member = k.value;
+    const std::string message = config_message(p);
+    CAPTURE(message);
+    CHECK(mentions(message, k.name, k.bound));
+  }
+  StmMap::Params zero_cooldown;
+  zero_cooldown.cooldown = 0;
+  CHECK(config_message(zero_cooldown).empty());
+}
+
+TEST_CASE("set_novelty, integrate and learn never allocate", "[learn]") {
+  StmMap::Params p;
+  p.cooldown = 0.05;
+  StmMap m(GridShape{5, 40, 0}, p);
+  Vector o = Vector::Zero(5);
+  const int before = hurdle_test::eigen_assert_failures;
+  Eigen::internal::set_is_malloc_allowed(false);
+  int learned = 0;
+  for (int t = 0; t < 20000; ++t) {
+    const Index j = (t / 25) % 40;
+    if (t % 25 == 0) {
+      o[j % 5] = (j % 3 == 0) ? 0.7 : 0.0;
+      learned += m.set_novelty(j, o) ? 0 : 1000;  // 1000 would flag a refusal
+    }
+    if (!m.integrate(j, 1e-3)) learned += 1000;
+    if (t % 3000 == 2999) learned += m.learn(t % 2 ? 1 : -1) ? 1 : 0;
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(hurdle_test::eigen_assert_failures == before);
+  CHECK(learned == 6);
+  CHECK(m.weights().allFinite());
+  CHECK(std::isfinite(m.output()));
+}
