@@ -24,3 +24,4 @@
 #include "hurdle/cpg/gait.hpp"
 #include "hurdle/cpg/hopf_cpg.hpp"
 #include "hurdle/cpg/reflex.hpp"
+#include "hurdle/learn/stm_map.hpp"
