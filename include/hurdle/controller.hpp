@@ -222,6 +222,7 @@ class Controller {
     self.detection_.visit_state(visit);
     self.map_.visit_state(visit);
     self.cpg_.visit_state(visit);
+    self.reflex_.visit_state(visit);
     visit("controller.targets", self.targets_);
     visit("controller.ticks", self.ticks_);
     visit("controller.rejected_samples", self.rejected_samples_);

@@ -116,6 +116,23 @@ class StepOverReflex {
   Index leg() const noexcept { return p_.leg; }
   const Params& params() const noexcept { return p_; }
 
+  /// Calls v("name", member) for the reflex's state (state, cool-down left,
+  /// last swing flag, activation count), e.g. for hurdle/io/state_file.hpp.
+  template <class V>
+  void visit_state(V&& v) {
+    v("reflex.state", state_);
+    v("reflex.cooldown_left", cooldown_left_);
+    v("reflex.was_in_swing", was_in_swing_);
+    v("reflex.fired", fired_);
+  }
+  template <class V>
+  void visit_state(V&& v) const {
+    v("reflex.state", state_);
+    v("reflex.cooldown_left", cooldown_left_);
+    v("reflex.was_in_swing", was_in_swing_);
+    v("reflex.fired", fired_);
+  }
+
  private:
   bool arm() noexcept {
     if (state_ != State::kIdle || cooldown_left_ > 0) return false;

@@ -197,7 +197,7 @@ class StrideDivider {
   const GridShape& shape() const noexcept { return shape_; }
 
   /// Calls v("name", member) for the state worth keeping across restarts:
-  /// the running maxima and the counters.
+  /// the running maxima, the counters, the phase in progress and the last record.
   template <class Visitor>
   void visit_state(Visitor&& v) {
     visit_state_impl(*this, v);
@@ -221,6 +221,18 @@ class StrideDivider {
     v("emitted_records", self.emitted_records_);
     v("rejected_samples", self.rejected_samples_);
     v("discarded_phases", self.discarded_phases_);
+    // The phase in progress and the last record, so that a saved and
+    // reloaded divider bins the next ticks exactly as the original would.
+    v("raw.bin", self.bin_);
+    v("raw.ticks", self.ticks_);
+    v("raw.bin_whole", self.bin_whole_);
+    v("raw.last_phase", self.last_phase_);
+    v("raw.feature_sum", self.feature_sum_);
+    v("raw.range_sum", self.range_sum_);
+    v("raw.features", self.features_);
+    v("raw.ranges", self.ranges_);
+    v("raw.inputs", self.inputs_);
+    v("raw.completed_phase", self.completed_phase_);
   }
 
   bool is_normal_advance(Index bin, Scalar phase) const noexcept {
