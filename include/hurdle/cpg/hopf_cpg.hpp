@@ -352,6 +352,21 @@ class HopfCpg {
     v("knee_amplitude", self.knee_amp_);
     v("hip_offset", self.hip_off_);
     v("knee_offset", self.knee_off_);
+    // Targets, inputs and the coupling derived from phi, so that a saved and
+    // reloaded CPG continues exactly as the original would (hurdle/io).
+    v("cpg.period_target", self.period_target_);
+    v("cpg.duty_factor_target", self.gait_target_.duty_factor);
+    v("cpg.phase_relation_target", self.gait_target_.phase_relation);
+    v("cpg.hip_base", self.hip_base_);
+    v("cpg.knee_base", self.knee_base_);
+    v("cpg.hip_offset_target", self.hip_offset_target_);
+    v("cpg.knee_offset_target", self.knee_offset_target_);
+    v("cpg.modulation", self.modulation_);
+    v("cpg.hip_boost", self.hip_boost_);
+    v("cpg.knee_boost", self.knee_boost_);
+    v("cpg.lag", self.lag_);
+    v("cpg.cos", self.cos_);
+    v("cpg.sin", self.sin_);
   }
 
   static Scalar wrap01(Scalar u) noexcept {
