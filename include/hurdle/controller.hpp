@@ -219,6 +219,7 @@ class Controller {
   template <class Self, class Visitor>
   static void visit_members(Self& self, Visitor& visit) {
     self.raw_.visit_state(visit);
+    self.raw_.visit_progress(visit);
     self.detection_.visit_state(visit);
     self.map_.visit_state(visit);
     self.cpg_.visit_state(visit);

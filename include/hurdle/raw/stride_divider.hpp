@@ -197,7 +197,7 @@ class StrideDivider {
   const GridShape& shape() const noexcept { return shape_; }
 
   /// Calls v("name", member) for the state worth keeping across restarts:
-  /// the running maxima, the counters, the phase in progress and the last record.
+  /// the running maxima and the counters.
   template <class Visitor>
   void visit_state(Visitor&& v) {
     visit_state_impl(*this, v);
@@ -205,6 +205,17 @@ class StrideDivider {
   template <class Visitor>
   void visit_state(Visitor&& v) const {
     visit_state_impl(*this, v);
+  }
+  /// Calls v("name", member) for the phase in progress and the last record,
+  /// so that a controller saved and reloaded mid-stride (hurdle/io) bins the
+  /// next ticks exactly as the original would.
+  template <class Visitor>
+  void visit_progress(Visitor&& v) {
+    visit_progress_impl(*this, v);
+  }
+  template <class Visitor>
+  void visit_progress(Visitor&& v) const {
+    visit_progress_impl(*this, v);
   }
 
  private:
@@ -221,8 +232,10 @@ class StrideDivider {
     v("emitted_records", self.emitted_records_);
     v("rejected_samples", self.rejected_samples_);
     v("discarded_phases", self.discarded_phases_);
-    // The phase in progress and the last record, so that a saved and
-    // reloaded divider bins the next ticks exactly as the original would.
+  }
+
+  template <class Self, class Visitor>
+  static void visit_progress_impl(Self& self, Visitor& v) {
     v("raw.bin", self.bin_);
     v("raw.ticks", self.ticks_);
     v("raw.bin_whole", self.bin_whole_);
