@@ -20,13 +20,20 @@
 namespace {
 std::atomic<long> g_allocations{0};
 }
-void* operator new(std::size_t n) {
+// Out of line: GCC otherwise inlines malloc()/free() into new- and
+// delete-expressions and warns that they do not match each other.
+#if defined(__GNUC__)
+#define HURDLE_TEST_NOINLINE __attribute__((noinline))
+#else
+#define HURDLE_TEST_NOINLINE
+#endif
+HURDLE_TEST_NOINLINE void* operator new(std::size_t n) {
   ++g_allocations;
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+HURDLE_TEST_NOINLINE void operator delete(void* p) noexcept { std::free(p); }
+HURDLE_TEST_NOINLINE void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -281,22 +288,24 @@ TEST_CASE("stance fraction equals the duty factor within 1 %", "[cpg][hopf]") {
 
 TEST_CASE("period equals T within 1 % and does not depend on dt", "[cpg][hopf]") {
   for (const Scalar T : {1.0, 0.6}) {
-    Scalar periods[3];
+    Scalar periods[4];
     int m = 0;
-    for (const Scalar dt : {0.5e-3, 1e-3, 5e-3}) {
+    // 32 ms is Webots' default basicTimeStep, the dissertation's simulator.
+    for (const Scalar dt : {0.5e-3, 1e-3, 5e-3, 32e-3}) {
       HopfCpg::Params p = params_for(Gait::walk());
       p.period = T;
       HopfCpg cpg(p);
       run(cpg, dt, 5 * T);
-      const Record rec = run(cpg, dt, 12 * T);
+      const Record rec = run(cpg, dt, 30 * T);
       periods[m] = period_of(rec, hurdle::kRightFore);
       INFO("T " << T << " dt " << dt);
       CHECK(periods[m] == hurdle_test::Approx(T).epsilon(0.01));
       ++m;
     }
-    // Sub-stepping makes dt = 5 ms integrate with the same 1 ms steps: same period to 0.05 %.
+    // Sub-stepping makes dt = 5 and 32 ms integrate with 1 ms steps: same period to 0.05 %.
     CHECK(periods[0] == hurdle_test::Approx(periods[1]).epsilon(5e-4));
     CHECK(periods[2] == hurdle_test::Approx(periods[1]).epsilon(5e-4));
+    CHECK(periods[3] == hurdle_test::Approx(periods[1]).epsilon(5e-4));
   }
 }
 
