@@ -33,6 +33,7 @@ enum class TickStatus {
   rejected_sample,  ///< a non-finite feature or range: not learned from, counted; the CPG still ran
   bad_dt,           ///< dt <= 0, non-finite or > Params::max_dt: nothing advanced, set-points held
   bad_size,         ///< features, ranges or set-point vector of the wrong size: nothing advanced
+  out_of_range,     ///< a finite range or feature outside Params' limits: not learned from, counted; the CPG still ran
 };
 
 struct TickResult {
@@ -104,6 +105,18 @@ class Controller {
     Scalar stride_length = 0.07;
     /// Longest accepted tick, s, > 0.
     Scalar max_dt = 0.05;
+    /// Out-of-range rule. A tick whose finite range reading lies outside
+    /// [min_range, max_range], or one of whose features has |x| > max_feature
+    /// (raw sensor units, before the raw layer's normalisation), is treated
+    /// like a non-finite one: it never reaches the raw layer (so it cannot
+    /// become a running maximum or enter an average) nor any learned state,
+    /// the tick's status is TickStatus::out_of_range and it is counted in
+    /// out_of_range_samples(). Rejected, not clamped: a clamped glitch would
+    /// still be learned. The defaults only catch glitches; set the sensors'
+    /// datasheet ranges. min_range < max_range (either may be infinite), max_feature > 0.
+    Scalar min_range = 0.0;
+    Scalar max_range = 1e6;
+    Scalar max_feature = 1e6;
   };
 
   explicit Controller(const Params& params)
@@ -142,9 +155,14 @@ class Controller {
       ++rejected_samples_;
       result.status = TickStatus::rejected_sample;
     }
+    const bool in_range = !accepted || within_limits(features, ranges);
+    if (!in_range) {
+      ++out_of_range_samples_;
+      result.status = TickStatus::out_of_range;
+    }
     // The raw layer rejects a non-finite sample itself; it is called anyway
     // so that its own count and bin tracking stay consistent.
-    if (raw_.add(cpg_.stride_phase(), features, ranges)) {
+    if (in_range && raw_.add(cpg_.stride_phase(), features, ranges)) {
       const Index j = raw_.completed_phase();
       if (detection_.update(j, raw_.inputs(), raw_.ranges()) == DetectionStatus::ok) {
         const auto o = detection_.phase_detections(j);
@@ -204,6 +222,8 @@ class Controller {
   Index ticks() const noexcept { return ticks_; }
   Index rejected_samples() const noexcept { return rejected_samples_; }
   Index bad_ticks() const noexcept { return bad_ticks_; }
+  /// Finite ticks refused by the out-of-range rule (Params::max_range etc.).
+  Index out_of_range_samples() const noexcept { return out_of_range_samples_; }
   Index learning_signals() const noexcept { return learning_signals_; }
 
   template <class Visitor>
@@ -229,16 +249,30 @@ class Controller {
     visit("controller.rejected_samples", self.rejected_samples_);
     visit("controller.bad_ticks", self.bad_ticks_);
     visit("controller.learning_signals", self.learning_signals_);
+    visit("controller.out_of_range_samples", self.out_of_range_samples_);
   }
 
   static const Params& checked(const Params& p) {
     detail::check_shape(p.shape, "Controller");
-    detail::require(p.stride_gain >= 0.0, "Controller", "stride_gain (k_bl)", ">= 0", p.stride_gain);
-    detail::require(p.stride_length > 0.0, "Controller", "stride_length", "> 0 m", p.stride_length);
-    detail::require(p.max_dt > 0.0, "Controller", "max_dt", "> 0 s", p.max_dt);
+    detail::require(p.stride_gain >= 0.0 && std::isfinite(p.stride_gain), "Controller", "stride_gain (k_bl)",
+                    ">= 0 and finite", p.stride_gain);
+    detail::require(p.stride_length > 0.0 && std::isfinite(p.stride_length), "Controller", "stride_length",
+                    "> 0 m and finite", p.stride_length);
+    // A huge tick would make the CPG run ceil(dt / max_substep) RK4 sub-steps.
+    detail::require(p.max_dt > 0.0 && p.max_dt <= 1.0, "Controller", "max_dt", "in (0, 1] s", p.max_dt);
+    detail::require(p.min_range < p.max_range, "Controller", "min_range", "< max_range", p.min_range);
+    detail::require(p.max_feature > 0.0, "Controller", "max_feature", "> 0", p.max_feature);
+    detail::require(p.reflex_trigger == ReflexTrigger::distance || p.reflex_trigger == ReflexTrigger::detection ||
+                        p.reflex_trigger == ReflexTrigger::both,
+                    "Controller", "reflex_trigger", "distance, detection or both", static_cast<int>(p.reflex_trigger));
     detail::require(p.reflex_sensors >= 1 && p.reflex_sensors <= p.shape.sensors, "Controller", "reflex_sensors",
                     "in [1, n_s]", p.reflex_sensors);
     return p;
+  }
+
+  bool within_limits(const ConstVectorView& features, const ConstVectorView& ranges) const noexcept {
+    return (ranges.array() >= params_.min_range).all() && (ranges.array() <= params_.max_range).all() &&
+           (features.array().abs() <= params_.max_feature).all();
   }
 
   template <class Segment>
@@ -263,6 +297,7 @@ class Controller {
   Index rejected_samples_ = 0;
   Index bad_ticks_ = 0;
   Index learning_signals_ = 0;
+  Index out_of_range_samples_ = 0;
 };
 
 }  // namespace hurdle

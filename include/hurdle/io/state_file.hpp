@@ -308,6 +308,9 @@ std::uint64_t fingerprint(const typename Controller<P, R, G, M, C>::Params& p) {
   f.real(p.stride_gain);
   f.real(p.stride_length);
   f.real(p.max_dt);
+  f.real(p.min_range);
+  f.real(p.max_range);
+  f.real(p.max_feature);
   return f.value();
 }
 
@@ -589,8 +592,9 @@ StateResult load_state_bytes(Controller<P, R, G, M, C>& controller, const std::s
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::size_t size = bytes.size();
   if (size < io::kStateHeaderSize + 4) {
-    if (size >= io::kStateMagic.size() &&
-        std::memcmp(bytes.data(), io::kStateMagic.data(), io::kStateMagic.size()) != 0) {
+    // A prefix of the magic is a truncated file; anything else is not ours.
+    const std::size_t n = size < io::kStateMagic.size() ? size : io::kStateMagic.size();
+    if (std::memcmp(bytes.data(), io::kStateMagic.data(), n) != 0) {
       return {StateStatus::bad_magic, "load_state: not a hurdle state file (bad magic)"};
     }
     return {StateStatus::truncated, "load_state: truncated: " + std::to_string(size) + " bytes, shorter than the " +
