@@ -123,6 +123,27 @@ TEST_CASE("STM rises with tau ~ 1 s and decays with tau ~ 3 s, as (3.26) predict
   CHECK(m.activation()[0] == 0.0);
 }
 
+TEST_CASE("a decayed memory comes to rest at memory_floor", "[learn][stm]") {
+  StmMap m(GridShape{1, 1, 0}, instant_activation());
+  set_member(m, "memory", vec({1.0}));
+  // With x_act = 0, dx/dt = -x / tau(x), tau(x) = 1 + 2 / (1 + e^{-100 x}),
+  // so reaching x = 1e-9 from 1 takes the integral of tau(u) du over
+  // u = ln x in [ln 1e-9, 0]: 46.18 s (Simpson's rule, by hand-written script).
+  run(m, 0, 1e-3, 45680);
+  // 0.5 s before: 1e-9 e^{0.5 / 2} (tau -> 2 s as x -> 0).
+  CHECK(m.memory()[0] == Approx(1e-9 * std::exp(0.5 / 2.0)).epsilon(0.01));
+  run(m, 0, 1e-3, 1000);
+  CHECK(m.memory()[0] == 0.0);
+
+  StmMap::Params keep = instant_activation();
+  keep.memory_floor = 0;
+  StmMap tail(GridShape{1, 1, 0}, keep);
+  set_member(tail, "memory", vec({1.0}));
+  run(tail, 0, 1e-3, 46680);
+  CHECK(tail.memory()[0] > 0.0);
+  CHECK(tail.memory()[0] == Approx(1e-9 * std::exp(-0.5 / 2.0)).epsilon(0.01));
+}
+
 TEST_CASE("stm_time_scale stretches tau_stm; rise and decay constants can be set apart", "[learn][stm]") {
   StmMap::Params p = instant_activation();
   p.stm_time_scale = 2.0;
@@ -396,6 +417,7 @@ TEST_CASE("ConfigError names the parameter and its bound", "[learn]") {
       {&StmMap::Params::c, -0.1, "c ", "> 0"},
       {&StmMap::Params::cooldown, -1, "cooldown", ">= 0"},
       {&StmMap::Params::cooldown, std::numeric_limits<Scalar>::quiet_NaN(), "cooldown", "finite"},
+      {&StmMap::Params::memory_floor, -1e-9, "memory_floor", ">= 0"},
   };
   for (const Case& k : cases) {
     StmMap::Params p;

@@ -58,6 +58,10 @@ namespace hurdle {
 ///   is small (the tests compare against the closed-form solutions).
 ///   The logistic is evaluated from e^{-|d|} only, so it cannot overflow
 ///   for any steepness or activation.
+/// Cost: a cell at rest (o, x_act and x_stm all 0) is skipped, a saturated
+/// one (|d| > 40, where the logistic is 0 or 1 in double precision) uses a
+/// cached factor, and only cells in the transition band pay two exp() calls.
+/// Values below `memory_floor` are zeroed so that cells do come to rest.
 ///
 /// Real time: the constructor allocates everything; set_novelty, integrate
 /// and learn never allocate and never throw.
@@ -73,6 +77,11 @@ class StmMap {
     Scalar alpha_stm = 0.5;        ///< alpha_stm of (3.28), dimensionless, finite > 0
     Scalar c = 0.1;                ///< c of (3.28), starts learning from w = 0, finite > 0
     Scalar cooldown = 1.0;         ///< s after an accepted signal during which others are ignored, finite >= 0
+    /// Activations and memories whose magnitude falls below this are set to
+    /// exactly 0 (unit of o, finite >= 0; 0 keeps every tail). At the default
+    /// a memory of 1 comes to rest after 46 s of decay (tau_stm = 3 s while
+    /// the memory is large, tending to 2 s as it nears the activation 0).
+    Scalar memory_floor = 1e-9;
   };
 
   /// @throws ConfigError naming the parameter and its bound.
@@ -82,8 +91,7 @@ class StmMap {
         held_(Vector::Zero(shape_.cells())),
         act_(Vector::Zero(shape_.cells())),
         stm_(Vector::Zero(shape_.cells())),
-        w_(Vector::Zero(shape_.cells())),
-        work_(Vector::Zero(shape_.cells())) {}
+        w_(Vector::Zero(shape_.cells())) {}
 
   /// Holds phase j's novelty output as the input o of its n_s activation
   /// cells until phase j's next set_novelty, one stride later (3.24). The
@@ -103,25 +111,43 @@ class StmMap {
   /// @return false, changing nothing, for an invalid j or dt.
   [[nodiscard]] bool integrate(Index j, Scalar dt) noexcept {
     if (j < 0 || j >= shape_.phases || !(dt > 0) || !std::isfinite(dt)) return false;
-    if (dt != cached_dt_) {
-      cached_dt_ = dt;
-      act_decay_ = std::exp(-dt / params_.tau_act);
-      bl_decay_ = std::exp(-dt / params_.tau_bl);
-    }
+    if (dt != cached_dt_) cache_decays(dt);
     const Scalar s = synapse(j);
-
-    act_.array() = held_.array() + (act_.array() - held_.array()) * act_decay_;
-
-    // 1 / (1 + e^d) from e^{-|d|} <= 1: for d >= 0 it is e^{-d} / (1 + e^{-d}).
-    auto logistic = work_.array();
-    logistic = (-params_.stm_steepness * (act_.array() - stm_.array()).abs()).exp();
-    logistic = (act_.array() >= stm_.array()).select(logistic / (Scalar(1) + logistic), Scalar(1) / (Scalar(1) + logistic));
     const Scalar rise = params_.stm_time_scale * params_.stm_tau_rise;
     const Scalar span = params_.stm_time_scale * (params_.stm_tau_decay - params_.stm_tau_rise);
-    // work_ now holds e^{-dt / tau_stm} per cell.
-    logistic = (-dt / (rise + span * logistic)).exp();
-    stm_.array() = act_.array() + (stm_.array() - act_.array()) * logistic;
-
+    const Scalar k = params_.stm_steepness;
+    const Scalar floor = params_.memory_floor;
+    for (Index n = 0; n < shape_.cells(); ++n) {
+      const Scalar o = held_[n];
+      Scalar x_act = act_[n];
+      Scalar x_stm = stm_[n];
+      // A cell at rest stays at rest: nothing to compute for the (usually
+      // many) cells that have seen no detection.
+      if (o == 0 && x_act == 0 && x_stm == 0) continue;
+      x_act = o + (x_act - o) * act_decay_;
+      const Scalar gap = x_act - x_stm;
+      // gap == 0 is a resting memory: x_stm = x_act whatever tau_stm is.
+      if (gap != 0) {
+        const Scalar kd = k * std::abs(gap);
+        Scalar factor;
+        if (kd > saturated_kd) {
+          // 1 / (1 + e^d) is within e^{-40} = 4e-18 of 0 or 1, so tau_stm is
+          // T_s r or T_s D to a relative (D / r) 4e-18: use the cached factor.
+          factor = gap > 0 ? stm_rise_decay_ : stm_fall_decay_;
+        } else {
+          // 1 / (1 + e^d) from z = e^{-|d|} <= 1, so it cannot overflow:
+          // for d >= 0 it is z / (1 + z), for d < 0 it is 1 / (1 + z).
+          const Scalar z = std::exp(-kd);
+          const Scalar logistic = gap >= 0 ? z / (1 + z) : 1 / (1 + z);
+          factor = std::exp(-dt / (rise + span * logistic));
+        }
+        x_stm = x_act + (x_stm - x_act) * factor;
+      }
+      // Below the floor a value is noise: zeroing it lets the cell come to
+      // rest (and never turn subnormal, which is slow on most CPUs).
+      act_[n] = std::abs(x_act) < floor ? Scalar(0) : x_act;
+      stm_[n] = std::abs(x_stm) < floor ? Scalar(0) : x_stm;
+    }
     bl_ = s + (bl_ - s) * bl_decay_;
     cooldown_left_ = cooldown_left_ > dt ? cooldown_left_ - dt : Scalar(0);
     return true;
@@ -190,6 +216,17 @@ class StmMap {
     v("cooldown_left", self.cooldown_left_);
   }
 
+  // k |x_act - x_stm| beyond which the logistic of (3.26) is 0 or 1 in double.
+  static constexpr Scalar saturated_kd = 40;
+
+  void cache_decays(Scalar dt) noexcept {
+    cached_dt_ = dt;
+    act_decay_ = std::exp(-dt / params_.tau_act);
+    bl_decay_ = std::exp(-dt / params_.tau_bl);
+    stm_rise_decay_ = std::exp(-dt / (params_.stm_time_scale * params_.stm_tau_rise));
+    stm_fall_decay_ = std::exp(-dt / (params_.stm_time_scale * params_.stm_tau_decay));
+  }
+
   // Runs before any member is sized, so a bad configuration throws first.
   static const GridShape& checked(const GridShape& shape, const Params& p) {
     constexpr const char* where = "StmMap";
@@ -207,6 +244,8 @@ class StmMap {
     positive(p.alpha_stm, "alpha_stm");
     positive(p.c, "c");
     detail::require(p.cooldown >= 0 && std::isfinite(p.cooldown), where, "cooldown", "finite and >= 0", p.cooldown);
+    detail::require(p.memory_floor >= 0 && std::isfinite(p.memory_floor), where, "memory_floor", "finite and >= 0",
+                    p.memory_floor);
     return shape;
   }
 
@@ -216,13 +255,15 @@ class StmMap {
   Vector act_;   // x_act
   Vector stm_;   // x_stm
   Vector w_;
-  Vector work_;  // per-tick scratch: the logistic, then e^{-dt / tau_stm}
   Scalar bl_ = 0;
   Scalar cooldown_left_ = 0;
-  // e^{-dt/tau} of the linear cells, recomputed only when dt changes.
+  // e^{-dt/tau} of the linear cells and of the two saturated STM regimes,
+  // recomputed only when dt changes.
   Scalar cached_dt_ = 0;
   Scalar act_decay_ = 1;
   Scalar bl_decay_ = 1;
+  Scalar stm_rise_decay_ = 1;
+  Scalar stm_fall_decay_ = 1;
 };
 
 static_assert(is_learning_map_v<StmMap>, "StmMap must model hurdle::LearningMap: see hurdle/learn/concept.hpp");
