@@ -25,7 +25,9 @@ TEST_CASE("Gaussian F is 1/2 at zero error and tends to -1/2 for large errors (E
 }
 
 TEST_CASE("Gain update g += F g alpha is applied from the gains before it (Eq. 3.22)", "[novelty][gaussian]") {
-  GaussianGain::Params params;  // alpha_gf = 1, gf_max = 2, g0 = 1
+  GaussianGain::Params params;  // g0 = 1
+  params.bounds.rate = 1.0;      // alpha_gf
+  params.bounds.max_gain = 2.0;
   GaussianGain gain(GridShape{3, 1, 0}, params);
   Vector d(3), beta = Vector::Zero(3);
   d << 0.0, 0.1, 5.0;
@@ -34,7 +36,7 @@ TEST_CASE("Gain update g += F g alpha is applied from the gains before it (Eq. 3
   CHECK(gain.gains()(1) == Approx(1.0 + (-0.5 + std::exp(-0.5))).epsilon(1e-12));  // 1.10653
   CHECK(gain.gains()(2) == Approx(0.5).epsilon(1e-15));                      // 1 (1 - 0.5)
   gain.update(0, d, beta);
-  CHECK(gain.gains()(0) == 2.0);  // 1.5 * 1.5 = 2.25, clamped to gf_max
+  CHECK(gain.gains()(0) == 2.0);  // 1.5 * 1.5 = 2.25, clamped to gf_max = 2
   CHECK(gain.gains()(2) == Approx(0.25).epsilon(1e-15));
 }
 
@@ -65,7 +67,10 @@ TEST_CASE("Gains stay in ]0, gf_max] under any error sequence", "[novelty]") {
 }
 
 TEST_CASE("Confidence gain uses F = beta - 1/2", "[novelty][confidence]") {
-  ConfidenceGain gain(GridShape{2, 1, 0}, ConfidenceGain::Params{});
+  ConfidenceGain::Params params;
+  params.bounds.rate = 1.0;
+  params.bounds.max_gain = 2.0;
+  ConfidenceGain gain(GridShape{2, 1, 0}, params);
   Vector d = Vector::Zero(2), beta(2);
   beta << 1.0, 0.2;
   gain.update(0, d, beta);
@@ -79,6 +84,7 @@ TEST_CASE("Detections: |g d| above th passes with its sign; nearer surfaces are 
   Stage::Params params;
   params.predictor.fixed_rate = 1e-12;  // effectively frozen
   params.threshold = 0.1;
+  params.gain.bounds.rate = 1.0;
   const GridShape shape{3, 1, 0};
   Stage both(shape, params);
   params.polarity = Polarity::nearer;

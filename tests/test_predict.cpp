@@ -253,10 +253,10 @@ TEST_CASE("Confidence starts at 0, so the first rate is eta, and one spike barel
   const Scalar before = rate.confidence()(0);
   d(0) = 0.3;  // an obstacle spike
   rate.update(0, d, 0.5, mu);
-  // e becomes (9 * 0.01 + 0.3) / 10 = 0.039.
-  CHECK(rate.mean_error()(0) == Approx(0.039).epsilon(1e-12));
+  // With the default window N = 5, e becomes (4 * 0.01 + 0.3) / 5 = 0.068.
+  CHECK(rate.mean_error()(0) == Approx(0.068).epsilon(1e-12));
   const Scalar eps = experience(101.0);
-  CHECK(rate.confidence()(0) == Approx(0.8 * (1 - 0.039) * (1 - 0.039) * before + 0.2 * eps).epsilon(1e-12));
+  CHECK(rate.confidence()(0) == Approx(0.8 * (1 - 0.068) * (1 - 0.068) * before + 0.2 * eps).epsilon(1e-12));
 }
 
 TEST_CASE("Invalid predictor and schedule parameters are rejected with their names", "[predict][config]") {

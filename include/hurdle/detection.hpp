@@ -56,7 +56,9 @@ class DetectionStage {
     typename Rate::Params rate{};
     typename Gain::Params gain{};
     /// th of Eq. 3.21, >= 0, normalised range units: |g d| must exceed it.
-    Scalar threshold = 0.1;
+    /// 0.15 lies above the Gaussian rule's zero crossing (1.18 sigma), so an
+    /// error the gain does not punish cannot pass either.
+    Scalar threshold = 0.15;
     Polarity polarity = Polarity::both;
     /// Phase iterations before which no detection is reported (the model
     /// knows nothing yet), >= 0. The dissertation's experience curve is

@@ -13,8 +13,11 @@ namespace hurdle {
 struct GainBounds {
   /// alpha_gf in (0, 2): the largest relative change of g per iteration.
   /// Below 2 because F >= -1/2, so 1 + F alpha_gf > 0 and g stays positive.
-  Scalar rate = 1.0;
-  Scalar max_gain = 2.0;      ///< gf_max > 0
+  Scalar rate = 1.5;
+  /// gf_max > 0. At 1 a reputable cell passes its error unscaled; above 1
+  /// the Gaussian rule would amplify the mid-sized errors of a readapting
+  /// model (F > 0 for |d| < 1.18 sigma) into a stream of false detections.
+  Scalar max_gain = 1.0;
   Scalar initial_gain = 1.0;  ///< g at start, in [min_gain, max_gain]
   /// Floor that keeps g in ]0, gf_max] for ever (repeated F = -1/2 would
   /// otherwise underflow g to 0, after which the cell could never recover).

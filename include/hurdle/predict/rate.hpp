@@ -63,7 +63,11 @@ class ConfidenceRate {
     /// 0.57 for a 10 % one (beta* = alpha2 / (1 - alpha1 (1 - e)^2)).
     Scalar alpha1 = 0.8;
     Scalar alpha2 = 0.2;  ///< weight of experience, in [0, 1]; alpha1 + alpha2 = 1
-    Index window = 10;    ///< N, iterations averaged into e (Eq. 3.19), >= 1
+    /// N, iterations averaged into e (Eq. 3.19), >= 1. The dissertation gives
+    /// no value; 5 lets e see a gait change within a few strides (readapting
+    /// in 10 strides on tests/test_detection.cpp's signal, 12 with N = 10)
+    /// while one obstacle spike moves e by only 1/5 of its size.
+    Index window = 5;
   };
 
   ConfidenceRate(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
