@@ -41,13 +41,14 @@ enum class RadiusCompensation {
 /// How ω_i moves between ω_st and ω_sw across z = 0.
 enum class FrequencySwitch {
   /// ω = ω_st σ(b z) + ω_sw σ(−b z), the equation as written (DESIGN.md §8).
-  /// The blend straddles touchdown and lift-off, so stance runs short and the
-  /// stride short: with b = 50, walk stance ≈ 0.744 and T ≈ 0.99 of design.
+  /// The blend straddles touchdown and lift-off, so stance and stride run
+  /// short: uncoupled, b = 50, the walk's stance share is 0.7464 and its
+  /// period 0.993 T, the slow walk's 0.7961 and 0.989 T (∫ dθ/ω).
   kArithmetic,
   /// 1/ω = σ(b z)/ω̃_st + σ(−b z)/ω̃_sw: the time per radian is blended
   /// instead of the speed, and ω̃_st, ω̃_sw are solved so that on the unit
   /// circle the stance half-turn takes exactly β_d T and the swing half-turn
-  /// (1 − β_d) T for the given b (see time_exact_rates()).
+  /// (1 − β_d) T for the given b (see rates()).
   kTimeExact,
 };
 
@@ -106,7 +107,7 @@ enum class CouplingForm {
 ///   backwards (from O + A to O − A).
 /// - Integration: classical RK4, with dt split into ⌈dt / max_substep⌉ equal
 ///   sub-steps, so the trajectory (and the period) is the same for any
-///   controller rate; 0.5, 1 and 5 ms give the same period to better than 0.1 %.
+///   controller rate; 0.5, 1, 5 and 32 ms give the same period to 0.05 %.
 /// - No set-point jumps. The state is integrated, so gait and amplitude
 ///   changes never move it; what they change is filtered by first-order
 ///   low-passes (exact discretisation, factor a = 1 − e^{−dt/τ} per tick):
@@ -246,7 +247,9 @@ class HopfCpg {
   /// right fore by default) in [0, 1); 0 at its touchdown, β_d at its lift-off.
   /// The oscillator angle is mapped piecewise linearly, stance half-turn onto
   /// [0, β_d) and swing half-turn onto [β_d, 1), which is exact in time when
-  /// the logistic switch is sharp (b → ∞) and the leg is locked.
+  /// the logistic switch is sharp (b → ∞) and the leg is locked; with the
+  /// defaults (b = 50) it departs from elapsed time / T by at most 0.002
+  /// (kConstantAngle coupling: 0.023 in the walk).
   Scalar stride_phase() const noexcept { return leg_phase(p_.reference_leg); }
 
   /// The same time-uniform stride fraction for any leg, in [0, 1).
