@@ -31,14 +31,25 @@ namespace hurdle {
 /// does not match the formula; we follow the formula.) Is a 3:1 asymmetry
 /// enough to keep the approach's pattern until the paw hits the obstacle
 /// one or two strides later? For a 1 s stride and a cell detected during
-/// one stride (o = 1 held for 1 s, fast activation), the memory rises to
+/// one stride (o = 1 held for 1 s, instant activation), the memory rises to
 /// 1 - e^{-1} = 0.63 and keeps 0.63 e^{-1/3} = 0.45 one stride later and
-/// 0.63 e^{-2/3} = 0.32 two strides later; every decaying cell loses the same
-/// factor, and the per-phase normalisation of the weights makes the learned
-/// map depend on the pattern's shape, not its scale. So the printed form is
-/// kept as the default. For slower gaits or later learning signals the
-/// whole curve can be stretched by `stm_time_scale`, and the rise and decay
-/// constants can be set apart (`stm_tau_rise`, `stm_tau_decay`).
+/// 0.63 e^{-2/3} = 0.32 two strides later (with the default tau_act = 0.05 s:
+/// 0.61, 0.45, 0.32; at a 2 s stride 0.86, 0.45, 0.23). Memories above
+/// about 0.05 decay with the same tau = 3 s, so they keep their ratios; a
+/// smaller memory sits in the logistic's band (|d| < 5) and decays faster,
+/// its tau tending to 2 s. The per-phase normalisation of the weights makes
+/// the learned map depend on the pattern's shape, not its scale. So the
+/// printed form is kept as the default. For slower gaits or later learning
+/// signals the whole curve can be stretched by `stm_time_scale`, and the
+/// rise and decay constants can be set apart (`stm_tau_rise`,
+/// `stm_tau_decay`).
+///
+/// The dissertation gives no values for tau_act, tau_bl, alpha_stm, c or
+/// the cool-down; the defaults below are ours: tau_act of two 25 ms phases,
+/// so the activation follows its held input well within a stride; tau_bl
+/// of 0.2 s, smoothing bl over a few phases so the CPG amplitude does not
+/// step; alpha_stm = 0.5 and c = 0.1, a few encounters to learn (the
+/// dissertation's robot needed about 5); a 1 s cool-down, about one stride.
 ///
 /// Integration, every controller tick (0.5-5 ms). All cells are advanced,
 /// not only those of the current phase, since every memory must decay.
