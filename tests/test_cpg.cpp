@@ -439,7 +439,7 @@ TEST_CASE("stride_phase is the time-uniform fraction of the right fore's stride"
       if (std::abs(phase - g.duty_factor) > 0.02 && phase > 0.02 && phase < 0.98)
         CHECK(cpg.in_swing(hurdle::kRightFore) == (phase > g.duty_factor));
     }
-    CHECK(worst < 0.01);
+    CHECK(worst < 0.005);  // measured 0.002 (b = 50)
   }
 }
 
