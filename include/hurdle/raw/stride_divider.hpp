@@ -37,7 +37,7 @@ namespace hurdle {
 ///     never below `range_floor`, so nothing divides by 0. The maximum used
 ///     for a record is the one at the moment it is published.
 ///   - RangeScaling::configured_max: the fixed `range_max` of each sensor;
-///     readings above it saturate at 1.
+///     a phase average above it saturates at 1.
 /// Features are normalised per feature as x_norm = (x - offset) / scale
 /// (e.g. AIBO pitch in degrees: offset 0, scale 90); an empty offset means
 /// 0, an empty scale means 1 (binary touch sensors need none).
