@@ -130,12 +130,16 @@ class HopfCpg {
     Gait gait = Gait::walk();
     WalkSequence sequence = WalkSequence::kLateral;
     Scalar alpha = 5.0;     ///< α, radial convergence rate, 1/s, > 0
-    Scalar coupling = 0.2;  ///< k, coupling strength, 1/s, in [0, α/3)
+    /// k, coupling strength, 1/s, in [0, α/3). With kPhaseConsistent the
+    /// coupling vanishes on the designed pattern, so a larger k costs little:
+    /// k = 1 re-locks after a walk/trot switch in 2–3 s instead of 5–7 s,
+    /// with the walk's stance share 0.7492 instead of 0.7499.
+    Scalar coupling = 0.2;
     Scalar logistic_slope = 50.0;  ///< b, sharpness of the ω switch, 1 (per unit z), in [1, 1000]; 50–100 usual
     RadiusCompensation radius_compensation = RadiusCompensation::kTangentialCoupling;
     FrequencySwitch frequency_switch = FrequencySwitch::kTimeExact;
     CouplingForm coupling_form = CouplingForm::kPhaseConsistent;
-    Scalar max_substep = 1e-3;              ///< longest RK4 sub-step, s, in (0, T/20]
+    Scalar max_substep = 1e-3;              ///< longest RK4 sub-step, s, in [1e-6, T/20]
     Scalar amplitude_time_constant = 0.05;  ///< τ_a, low-pass of amplitudes and offsets, s, > 0
     Scalar gait_time_constant = 0.5;        ///< τ_g, low-pass of T, β_d and φ, s, > 0
     Scalar knee_smoothing = 0.05;           ///< width of the knee's blend near touchdown/lift-off, z units, in [0, 0.5]
@@ -157,8 +161,9 @@ class HopfCpg {
                     "in [0, alpha/3)", p_.coupling);
     detail::require(p_.logistic_slope >= 1 && p_.logistic_slope <= 1000, where, "logistic_slope", "in [1, 1000]",
                     p_.logistic_slope);
-    detail::require(p_.max_substep > 0 && p_.max_substep <= p_.period / 20, where, "max_substep",
-                    "in (0, period/20] s", p_.max_substep);
+    // The floor bounds the sub-steps of a tick: ceil(dt / max_substep) <= 10^6 for dt <= 1 s.
+    detail::require(p_.max_substep >= 1e-6 && p_.max_substep <= p_.period / 20, where, "max_substep",
+                    "in [1e-6, period/20] s", p_.max_substep);
     detail::require(p_.amplitude_time_constant > 0 && std::isfinite(p_.amplitude_time_constant), where,
                     "amplitude_time_constant", "> 0 s", p_.amplitude_time_constant);
     detail::require(p_.gait_time_constant > 0 && std::isfinite(p_.gait_time_constant), where, "gait_time_constant",
@@ -216,7 +221,8 @@ class HopfCpg {
 
   /// Integrates the network by dt (s) with RK4 sub-steps of at most
   /// max_substep, after advancing the parameter filters by dt. A dt that is
-  /// not finite or not > 0 does nothing.
+  /// not finite or not > 0 does nothing. dt is meant to be a controller tick
+  /// (up to a second): the cost is ⌈dt / max_substep⌉ sub-steps.
   void step(Scalar dt) noexcept {
     if (!(dt > 0) || !std::isfinite(dt)) return;
     advance_filters(dt);
