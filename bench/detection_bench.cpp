@@ -1,0 +1,180 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// Per-phase update of DetectionStage<Predictor, Rate, Gain> for every combination, at the
+/// Bioloid and AIBO sizes, against the naive per-cell baseline doing the same maths.
+#include <benchmark/benchmark.h>
+
+#include <hurdle/detection.hpp>
+#include <hurdle/novelty/confidence_gain.hpp>
+#include <hurdle/novelty/gaussian_gain.hpp>
+#include <hurdle/predict/lms.hpp>
+#include <hurdle/predict/newton.hpp>
+#include <hurdle/predict/nlms.hpp>
+#include <hurdle/predict/rate.hpp>
+#include <hurdle/predict/rls.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "support/baseline.hpp"
+#include "support/flops.hpp"
+#include "support/records.hpp"
+#include "support/registry.hpp"
+#include "support/timing.hpp"
+
+namespace hurdle_bench {
+namespace {
+
+using hurdle::DetectionStage;
+
+struct Size {
+  const char* name;
+  GridShape shape;
+};
+// Bioloid: 10 sensors x 16 phases, 8 features; AIBO: 5 x 40, 10 features (DESIGN.md section 7).
+const Size kSizes[] = {{"bioloid", GridShape{10, 16, 8}}, {"aibo", GridShape{5, 40, 10}}};
+
+constexpr Index kPoolStrides = 64;     // distinct records cycled through: 64 strides of every phase
+constexpr Index kWarmupStrides = 200;  // calibration over, confidence at its steady state
+constexpr std::size_t kTailSamples = 20000;
+
+/// The fixture: one stage (hurdle's or the naive one), warmed up on the pool,
+/// then updated phase after phase with the pool's records. The timed loop
+/// gives the mean; a second pass timed call by call gives the tail.
+template <class Impl>
+struct PhaseUpdateFixture {
+  static void run(benchmark::State& state, GridShape shape, double flops) {
+    const PhaseRecords pool(shape, kPoolStrides);
+    Impl stage(shape, typename Impl::Params{});
+    Index k = 0;
+    auto step = [&] {
+      auto status = stage.update(pool.phase(k), pool.inputs.col(k), pool.ranges.col(k));
+      benchmark::DoNotOptimize(status);
+      if (++k == pool.size()) k = 0;
+    };
+    for (Index s = 0; s < kWarmupStrides * shape.phases; ++s) step();
+
+    for (auto _ : state) step();
+
+    benchmark::ClobberMemory();
+    std::vector<std::uint64_t> samples;
+    const TailStats tail = sample_calls(step, kTailSamples, samples);
+    state.counters["flops"] = flops;
+    state.counters["FLOPS"] = benchmark::Counter(flops, benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["p99_ns"] = tail.p99_ns;
+    state.counters["p999_ns"] = tail.p999_ns;
+    state.counters["max_ns"] = tail.max_ns;
+  }
+};
+
+/// Runs hurdle's stage and the naive one on the same records and returns the
+/// largest differences of h and o (they must agree to rounding).
+template <class P, class R, class G>
+std::string compare_with_baseline(const GridShape& shape) {
+  const PhaseRecords pool(shape, kPoolStrides);
+  DetectionStage<P, R, G> fast(shape, {});
+  naive::Stage<P, R, G> slow(shape, {});
+  double dh = 0, dout = 0, hmax = 0;
+  long mismatched = 0, detections = 0;
+  for (Index k = 0; k < 300 * shape.phases; ++k) {
+    const Index m = k % pool.size();
+    const Index j = pool.phase(m);
+    (void)fast.update(j, pool.inputs.col(m), pool.ranges.col(m));
+    (void)slow.update(j, pool.inputs.col(m), pool.ranges.col(m));
+    for (Index i = 0; i < shape.sensors; ++i) {
+      const auto c = shape.cell(i, j);
+      dh = std::fmax(dh, std::abs(fast.predictions()(c) - slow.cell(i, j).h));
+      hmax = std::fmax(hmax, std::abs(fast.predictions()(c)));
+      dout = std::fmax(dout, std::abs(fast.detections()(c) - slow.cell(i, j).o));
+      const bool a = fast.detections()(c) != 0.0, b = slow.cell(i, j).o != 0.0;
+      mismatched += a != b;
+      detections += a;
+    }
+  }
+  char line[200];
+  std::snprintf(line, sizeof line, "max|dh|=%.2e (|h|<=%.2f) max|do|=%.2e detections=%ld mismatched=%ld", dh, hmax,
+                dout, detections, mismatched);
+  return line;
+}
+
+template <class T>
+constexpr const char* name_of();
+template <>
+constexpr const char* name_of<hurdle::Lms>() {
+  return "Lms";
+}
+template <>
+constexpr const char* name_of<hurdle::Nlms>() {
+  return "Nlms";
+}
+template <>
+constexpr const char* name_of<hurdle::Newton>() {
+  return "Newton";
+}
+template <>
+constexpr const char* name_of<hurdle::Rls>() {
+  return "Rls";
+}
+template <>
+constexpr const char* name_of<hurdle::ConstantRate>() {
+  return "ConstantRate";
+}
+template <>
+constexpr const char* name_of<hurdle::ConfidenceRate>() {
+  return "ConfidenceRate";
+}
+template <>
+constexpr const char* name_of<hurdle::GaussianGain>() {
+  return "GaussianGain";
+}
+template <>
+constexpr const char* name_of<hurdle::ConfidenceGain>() {
+  return "ConfidenceGain";
+}
+
+/// Registers phase/{hurdle,naive}/<P>/<R>/<G>/<size>, hurdle and naive next to
+/// each other so their ratio is measured close in time.
+template <class P, class R, class G>
+void register_combination() {
+  const std::string combo = std::string(name_of<P>()) + "/" + name_of<R>() + "/" + name_of<G>();
+  for (const Size& size : kSizes) {
+    const FlopShape f{static_cast<double>(size.shape.sensors), static_cast<double>(size.shape.inputs()),
+                      static_cast<double>(hurdle::ConfidenceRate::Params{}.window)};
+    const double flops = phase_update_flops<P, R, G>(f);
+    const GridShape shape = size.shape;
+    benchmark::RegisterBenchmark(("phase/hurdle/" + combo + "/" + size.name).c_str(),
+                                 [shape, flops](benchmark::State& st) {
+                                   PhaseUpdateFixture<DetectionStage<P, R, G>>::run(st, shape, flops);
+                                 });
+    benchmark::RegisterBenchmark(("phase/naive/" + combo + "/" + size.name).c_str(),
+                                 [shape, flops](benchmark::State& st) {
+                                   PhaseUpdateFixture<naive::Stage<P, R, G>>::run(st, shape, flops);
+                                 });
+    startup_checks().push_back({"check/" + combo + "/" + size.name,
+                                [shape] { return compare_with_baseline<P, R, G>(shape); }});
+  }
+}
+
+template <class P, class R>
+void register_gains() {
+  register_combination<P, R, hurdle::GaussianGain>();
+  register_combination<P, R, hurdle::ConfidenceGain>();
+}
+template <class P>
+void register_rates() {
+  register_gains<P, hurdle::ConstantRate>();
+  register_gains<P, hurdle::ConfidenceRate>();
+}
+
+const bool registered = [] {
+  register_rates<hurdle::Lms>();
+  register_rates<hurdle::Nlms>();
+  register_rates<hurdle::Newton>();
+  register_rates<hurdle::Rls>();
+  return true;
+}();
+
+}  // namespace
+}  // namespace hurdle_bench

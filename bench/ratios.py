@@ -1,0 +1,168 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: MIT
+"""Tables from hurdle_bench's JSON output: per-phase update vs the naive baseline,
+fraction of the core's peak, Newton vs LMS, controller ticks, and -O2 vs -O3.
+
+  hurdle_bench --benchmark_repetitions=3 --benchmark_format=json > o3.json
+  bench/ratios.py o3.json                 # one build
+  bench/ratios.py --o2 o2.json o3.json    # and the -O2 / -O3 comparison
+
+Times are CPU times (the machine is shared, CPU time excludes other
+processes' slices); with repetitions the median of the repetitions is used,
+tail figures (p99, max) take the largest over the repetitions.
+"""
+import argparse
+import json
+import statistics
+import sys
+from collections import defaultdict
+
+
+def load(path):
+    with open(path) as f:
+        doc = json.load(f)
+    runs = defaultdict(list)
+    for b in doc["benchmarks"]:
+        if b.get("run_type") == "aggregate" or b.get("error_occurred"):
+            continue
+        runs[b.get("run_name", b["name"])].append(b)
+    return doc.get("context", {}), runs
+
+
+def ns(b):
+    unit = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}[b.get("time_unit", "ns")]
+    return b["cpu_time"] * unit
+
+
+def med(runs, name, key=None):
+    rs = runs.get(name)
+    if not rs:
+        return None
+    return statistics.median(ns(r) if key is None else r[key] for r in rs)
+
+
+def worst(runs, name, key):
+    rs = runs.get(name)
+    return max(r[key] for r in rs) if rs else None
+
+
+def peaks(runs):
+    out = {}
+    for probe in ("machine_peak_avx512_fma", "machine_peak_avx2_fma", "machine_peak_sse2"):
+        v = med(runs, probe, "FLOPS")
+        if v:
+            out[probe.replace("machine_peak_", "")] = v
+    clock = med(runs, "machine_clock", "Hz")
+    return out, clock
+
+
+def fmt(v, digits=0):
+    if v is None:
+        return "-"
+    return f"{v:.{digits}f}"
+
+
+def phase_table(runs, peak):
+    names = sorted({n for n in runs if n.startswith("phase/hurdle/")})
+    print("| predictor / rate / gain | size | hurdle ns | naive ns | naive/hurdle | flops | GFLOP/s | "
+          "% peak (AVX-512 FMA) | % peak (SSE2) | ns at peak | p99 ns | max ns |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for n in names:
+        parts = n.split("/")
+        combo, size = "/".join(parts[2:5]), parts[5]
+        h = med(runs, n)
+        b = med(runs, n.replace("/hurdle/", "/naive/"))
+        flops = med(runs, n, "flops")
+        gf = flops / h if h else None  # flop per ns = GFLOP/s
+        p512 = peak.get("avx512_fma")
+        psse = peak.get("sse2")
+        print(f"| {combo} | {size} | {fmt(h)} | {fmt(b)} | {fmt(b / h if b and h else None, 1)} | {fmt(flops)} | "
+              f"{fmt(gf, 2)} | {fmt(100 * gf * 1e9 / p512 if p512 else None, 1)} | "
+              f"{fmt(100 * gf * 1e9 / psse if psse else None, 1)} | {fmt(flops / p512 * 1e9 if p512 else None, 1)} | "
+              f"{fmt(worst(runs, n, 'p99_ns'))} | {fmt(worst(runs, n, 'max_ns'))} |")
+
+
+def newton_vs_lms(runs):
+    print("| rate / gain | size | Newton ns | LMS ns | Newton/LMS | naive Newton / hurdle Newton |")
+    print("|---|---|---:|---:|---:|---:|")
+    for n in sorted(runs):
+        if not n.startswith("phase/hurdle/Newton/"):
+            continue
+        parts = n.split("/")
+        lms = n.replace("/Newton/", "/Lms/")
+        h, l, b = med(runs, n), med(runs, lms), med(runs, n.replace("/hurdle/", "/naive/"))
+        print(f"| {parts[3]}/{parts[4]} | {parts[5]} | {fmt(h)} | {fmt(l)} | {fmt(h / l if h and l else None, 2)} | "
+              f"{fmt(b / h if b and h else None, 1)} |")
+
+
+def tick_table(runs):
+    print("| controller | size | mean ns (plain loop) | mean ns, no phase | p99.9 | max | mean ns, phase completed | "
+          "p99 | max | allocations in timed loop |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for n in sorted(runs):
+        if not (n.startswith("tick/") and n.endswith("/mean")):
+            continue
+        _, ctl, size, _ = n.split("/")
+        s = n.replace("/mean", "/split")
+        allocs = sum(r["allocs"] for r in runs.get(s, [])) if s in runs else None
+        print(f"| {ctl} | {size} | {fmt(med(runs, n))} | {fmt(med(runs, s, 'plain_mean_ns'))} | "
+              f"{fmt(worst(runs, s, 'plain_p999_ns'))} | {fmt(worst(runs, s, 'plain_max_ns'))} | "
+              f"{fmt(med(runs, s, 'phase_mean_ns'))} | {fmt(worst(runs, s, 'phase_p99_ns'))} | "
+              f"{fmt(worst(runs, s, 'phase_max_ns'))} | {fmt(allocs)} |")
+
+
+def ode_table(runs):
+    names = sorted(n for n in runs if n.startswith("ode/"))
+    if not names:
+        return
+    print("| ODE step | ns per 1 ms step |")
+    print("|---|---:|")
+    for n in names:
+        print(f"| {n} | {fmt(med(runs, n))} |")
+    with_ = [n for n in names if n.endswith("/with_controller")]
+    for w in with_:
+        wo = w.replace("/with_controller", "/physics_only")
+        if wo in runs:
+            a, b = med(runs, w), med(runs, wo)
+            print(f"\nlearner + CPG share of a simulated step ({w.split('/')[1]}): {100 * (a - b) / a:.1f} %")
+
+
+def compare_builds(o2, o3):
+    print("| benchmark | -O2 ns | -O3 ns | O2/O3 |")
+    print("|---|---:|---:|---:|")
+    for n in sorted(o3):
+        if not (n.startswith("phase/") or n.startswith("tick/")) or n.endswith("/split"):
+            continue
+        a, b = med(o2, n), med(o3, n)
+        if a and b:
+            print(f"| {n} | {fmt(a)} | {fmt(b)} | {a / b:.2f} |")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("json", help="hurdle_bench --benchmark_format=json output")
+    ap.add_argument("--o2", help="a second run (e.g. the -O2 build) compared against the first")
+    args = ap.parse_args()
+    ctx, runs = load(args.json)
+    print(f"build: {ctx.get('hurdle.build', '?')}; Eigen SIMD: {ctx.get('hurdle.eigen_simd', '?')}; "
+          f"host: {ctx.get('host_name', '?')}; {ctx.get('date', '')}\n")
+    peak, clock = peaks(runs)
+    if clock:
+        print(f"clock (dependent adds): {clock / 1e9:.2f} GHz; measured peaks: " +
+              ", ".join(f"{k} {v / 1e9:.1f} GFLOP/s" for k, v in peak.items()) + "\n")
+    phase_table(runs, peak)
+    print()
+    newton_vs_lms(runs)
+    print()
+    tick_table(runs)
+    print()
+    ode_table(runs)
+    if args.o2:
+        _, o2 = load(args.o2)
+        print()
+        compare_builds(o2, runs)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
