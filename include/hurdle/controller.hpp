@@ -99,8 +99,12 @@ class Controller {
     /// Detection trigger: a nearer-than-expected detection on one of the
     /// first `reflex_sensors` sensors arms the reflex, >= 1.
     Index reflex_sensors = 2;
-    /// k_bl, rad of hip-swing amplitude per unit of bl, >= 0.
-    Scalar stride_gain = 0.15;
+    /// k_bl, rad of hip-swing amplitude per unit of bl, >= 0. bl is bounded
+    /// by the STM magnitudes of an approach (~0.05, since each phase's
+    /// weights have unit norm), so k_bl must be large for bl to move the
+    /// paw by a fraction of a stride: 2 rad gives ~0.1 rad on a 0.3 rad
+    /// hip amplitude. Robot-specific; the dissertation's 200 is in its units.
+    Scalar stride_gain = 2.0;
     /// L, m, used when a tick gives no stride length, > 0.
     Scalar stride_length = 0.07;
     /// Longest accepted tick, s, > 0.

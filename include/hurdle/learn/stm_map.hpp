@@ -48,7 +48,7 @@ namespace hurdle {
 /// the cool-down; the defaults below are ours: tau_act of two 25 ms phases,
 /// so the activation follows its held input well within a stride; tau_bl
 /// of 0.2 s, smoothing bl over a few phases so the CPG amplitude does not
-/// step; alpha_stm = 0.5 and c = 0.1, a few encounters to learn (the
+/// step; alpha_stm = 5 (see its field) and c = 0.1, a few encounters to learn (the
 /// dissertation's robot needed about 5); a 1 s cool-down, about one stride.
 ///
 /// Integration, every controller tick (0.5-5 ms). All cells are advanced,
@@ -85,7 +85,13 @@ class StmMap {
     Scalar stm_tau_rise = 1.0;     ///< r, tau_stm / T_s while x_act >> x_stm, finite > 0
     Scalar stm_tau_decay = 3.0;    ///< D, tau_stm / T_s while x_act << x_stm, finite >= stm_tau_rise
     Scalar stm_steepness = 100.0;  ///< k, the 100 of d in (3.26), 1 / (unit of o), finite > 0
-    Scalar alpha_stm = 0.5;        ///< alpha_stm of (3.28), dimensionless, finite > 0
+    /// alpha_stm of (3.28), dimensionless, finite > 0. STM values of an
+    /// approach are small (~0.05), and after the first signal each phase's
+    /// weights are already unit-norm, so a correction changes w by about
+    /// delta x_stm alpha_stm relative to |w|: 5 makes the second and later
+    /// signals count (tests/test_controller.cpp's closed loop learns every
+    /// start distance in <= 4 signals with 5; with 0.5 some take > 20).
+    Scalar alpha_stm = 5.0;
     Scalar c = 0.1;                ///< c of (3.28), starts learning from w = 0, finite > 0
     Scalar cooldown = 1.0;         ///< s after an accepted signal during which others are ignored, finite >= 0
     /// Activations and memories whose magnitude falls below this are set to

@@ -1,0 +1,179 @@
+// SPDX-License-Identifier: MIT
+// The controller: compile-time composition, tick status handling, and the
+// closed loop on a kinematic stand-in robot (tests/support/kinematic_robot.hpp):
+// learning signals stop for one start distance and for several, and what is
+// learned at d holds at d +- one stride length.
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
+
+#include "hurdle/controller.hpp"
+#include "hurdle/novelty/confidence_gain.hpp"
+#include "hurdle/predict/newton.hpp"
+#include "hurdle/predict/nlms.hpp"
+#include "hurdle/predict/rls.hpp"
+#include "support/catch.hpp"
+#include "support/kinematic_robot.hpp"
+
+using namespace hurdle;
+
+// Every member of the default and of the other shipped combinations compiles.
+template class hurdle::Controller<>;
+template class hurdle::Controller<Newton, ConfidenceRate, GaussianGain>;
+template class hurdle::Controller<Nlms, ConfidenceRate, GaussianGain>;
+template class hurdle::Controller<Rls, ConfidenceRate, GaussianGain>;
+template class hurdle::Controller<Lms, ConstantRate, GaussianGain>;
+template class hurdle::Controller<Lms, ConfidenceRate, ConfidenceGain>;
+template class hurdle::Controller<Newton, ConstantRate, ConfidenceGain>;
+template class hurdle::DetectionStage<Rls, ConstantRate, ConfidenceGain>;
+
+namespace {
+
+struct NotAMap {
+  struct Params {};
+};
+
+template <class T, class = void>
+struct can_compose : std::false_type {};
+template <class T>
+struct can_compose<T, std::void_t<decltype(sizeof(T))>> : std::true_type {};
+
+using Loop = hurdle_test::ClosedLoop<Controller<>>;
+
+struct Run {
+  std::vector<int> signals;  // per trial
+  int trials_to_learn() const {
+    // Trials until the last signal (0 if there never was one).
+    int last = -1;
+    for (std::size_t t = 0; t < signals.size(); ++t)
+      if (signals[t] != 0) last = static_cast<int>(t);
+    return last + 1;
+  }
+  int signals_in(std::size_t from, std::size_t to) const {
+    int n = 0;
+    for (std::size_t t = from; t < to && t < signals.size(); ++t) n += signals[t] != 0 ? 1 : 0;
+    return n;
+  }
+};
+
+Controller<>::Params loop_params() {
+  Controller<>::Params p;  // Bioloid grid 10 x 16 x 8, dissertation's policies
+  return p;
+}
+
+void print(const char* label, Scalar d, const Run& r) {
+  std::printf("%-26s d = %.3f m: ", label, d);
+  for (int s : r.signals) std::printf("%c", s == 0 ? '.' : (s > 0 ? '+' : '-'));
+  std::printf("  (last signal at trial %d)\n", r.trials_to_learn());
+}
+
+}  // namespace
+
+TEST_CASE("Controller composes only models of the concepts", "[controller][concept]") {
+  STATIC_REQUIRE(is_learning_map_v<StmMap>);
+  STATIC_REQUIRE_FALSE(is_learning_map_v<NotAMap>);
+  STATIC_REQUIRE(is_pattern_generator_v<HopfCpg>);
+  STATIC_REQUIRE_FALSE(is_pattern_generator_v<StmMap>);
+  STATIC_REQUIRE(std::is_same_v<Controller<>::Predictor, Lms>);
+  STATIC_REQUIRE(std::is_same_v<Controller<>::Rate, ConfidenceRate>);
+  STATIC_REQUIRE(std::is_same_v<Controller<>::Gain, GaussianGain>);
+  STATIC_REQUIRE(std::is_same_v<Controller<>::Map, StmMap>);
+  STATIC_REQUIRE(std::is_same_v<Controller<>::Cpg, HopfCpg>);
+}
+
+TEST_CASE("Tick rejects bad dt and sizes, counts bad samples, and keeps walking", "[controller][status]") {
+  Controller<> c(loop_params());
+  Vector f = Vector::Zero(8), r = Vector::Constant(10, 300.0), q = Vector::Zero(8);
+  TickInput in;
+  REQUIRE(c.tick(f, r, in, q).status == TickStatus::ok);
+  const Vector held = q;
+  in.dt = 0.0;
+  CHECK(c.tick(f, r, in, q).status == TickStatus::bad_dt);
+  CHECK(q == held);
+  in.dt = -1e-3;
+  CHECK(c.tick(f, r, in, q).status == TickStatus::bad_dt);
+  in.dt = std::numeric_limits<Scalar>::quiet_NaN();
+  CHECK(c.tick(f, r, in, q).status == TickStatus::bad_dt);
+  in.dt = 1.0;  // > max_dt = 0.05 s
+  CHECK(c.tick(f, r, in, q).status == TickStatus::bad_dt);
+  CHECK(c.bad_ticks() == 4);
+  in.dt = 1e-3;
+  Vector short_ranges = Vector::Zero(9);
+  CHECK(c.tick(f, short_ranges, in, q).status == TickStatus::bad_size);
+  r(3) = std::numeric_limits<Scalar>::infinity();
+  const Scalar phase_before = c.cpg().stride_phase();
+  CHECK(c.tick(f, r, in, q).status == TickStatus::rejected_sample);
+  CHECK(c.rejected_samples() == 1);
+  CHECK(c.cpg().stride_phase() != phase_before);  // the CPG still ran
+  CHECK(c.ticks() == 2);
+}
+
+TEST_CASE("Config errors name the controller's parameter", "[controller][config]") {
+  Controller<>::Params p = loop_params();
+  p.stride_gain = -1.0;
+  try {
+    Controller<> c(p);
+    FAIL("no ConfigError");
+  } catch (const ConfigError& e) {
+    CHECK(std::string(e.what()).find("stride_gain") != std::string::npos);
+  }
+}
+
+TEST_CASE("Closed loop: signals stop for one start distance, and the learning holds at d +- L",
+          "[controller][closed_loop]") {
+  Controller<> c(loop_params());
+  hurdle_test::KinematicRobot robot;
+  Loop loop(c, robot);
+  loop.walk(40.0);  // flat ground first: the model learns what to expect
+  const Scalar stride = loop.stride_length();
+  REQUIRE(stride == hurdle_test::Approx(0.07).epsilon(0.01));
+  const Scalar d = 0.33;
+  Run fixed;
+  for (int t = 0; t < 20; ++t) fixed.signals.push_back(loop.trial(d).signal);
+  print("one distance", d, fixed);
+  CHECK(fixed.signals_in(0, 20) >= 1);  // it had something to learn
+  CHECK(fixed.trials_to_learn() <= 8);
+  CHECK(fixed.signals_in(10, 20) == 0);
+
+  // One stride further or nearer gives the same activation pattern one
+  // stride earlier or later: nothing new to learn.
+  Run shifted;
+  for (int t = 0; t < 8; ++t) shifted.signals.push_back(loop.trial(d + stride).signal);
+  for (int t = 0; t < 8; ++t) shifted.signals.push_back(loop.trial(d - stride).signal);
+  print("then d + L, then d - L", d, shifted);
+  CHECK(shifted.signals_in(0, 16) <= 1);
+  CHECK(loop.failed_ticks() == 0);
+}
+
+TEST_CASE("Closed loop: signals stop for each of several start distances", "[controller][closed_loop]") {
+  int learned = 0, needed_learning = 0;
+  for (Scalar d : {0.33, 0.34, 0.35, 0.36, 0.37}) {
+    Controller<> c(loop_params());
+    hurdle_test::KinematicRobot robot;
+    Loop loop(c, robot);
+    loop.walk(40.0);
+    Run run;
+    for (int t = 0; t < 20; ++t) run.signals.push_back(loop.trial(d).signal);
+    print("fresh controller", d, run);
+    needed_learning += run.signals_in(0, 1);
+    learned += run.signals_in(10, 20) == 0 ? 1 : 0;
+    CHECK(run.trials_to_learn() <= 10);
+  }
+  CHECK(needed_learning >= 3);  // most start distances fail before learning
+  CHECK(learned == 5);
+}
+
+TEST_CASE("Closed loop: one controller learns three alternating start distances", "[controller][closed_loop]") {
+  Controller<> c(loop_params());
+  hurdle_test::KinematicRobot robot;
+  Loop loop(c, robot);
+  loop.walk(40.0);
+  const Scalar distances[3] = {0.33, 0.35, 0.36};
+  Run run;
+  for (int t = 0; t < 60; ++t) run.signals.push_back(loop.trial(distances[t % 3]).signal);
+  print("alternating 0.33/0.35/0.36", 0.0, run);
+  // Patterns that share cells need more trials (the dissertation's Fig. 5.26).
+  CHECK(run.signals_in(40, 60) == 0);
+  CHECK(loop.failed_ticks() == 0);
+}
