@@ -46,10 +46,11 @@ struct is_learning_map<
                    decltype(std::declval<M&>().learn(int{})), decltype(std::declval<const M&>().output()),
                    decltype(std::declval<const M&>().weights()), decltype(std::declval<const M&>().activation()),
                    decltype(std::declval<const M&>().memory()),
-                   decltype(std::declval<M&>().visit_state(std::declval<detail::NullStateVisitor&>()))>>
-    : std::bool_constant<noexcept(std::declval<M&>().set_novelty(Index{}, std::declval<ConstVectorView>())) &&
-                         noexcept(std::declval<M&>().integrate(Index{}, Scalar{})) &&
-                         noexcept(std::declval<M&>().learn(int{})) &&
+                   decltype(std::declval<M&>().visit_state(std::declval<detail::NullStateVisitor&>())),
+                   decltype(&M::set_novelty), decltype(&M::integrate), decltype(&M::learn)>>
+    : std::bool_constant<detail::is_noexcept_member_v<decltype(&M::set_novelty)> &&
+                         detail::is_noexcept_member_v<decltype(&M::integrate)> &&
+                         detail::is_noexcept_member_v<decltype(&M::learn)> &&
                          std::is_convertible_v<decltype(std::declval<M&>().learn(int{})), bool> &&
                          std::is_convertible_v<decltype(std::declval<const M&>().output()), Scalar>> {};
 
