@@ -74,6 +74,8 @@ class DetectionStage {
         gain_(shape, params.gain) {
     detail::check_shape(shape, "DetectionStage");
     detail::require(params.threshold >= 0.0, "DetectionStage", "threshold", ">= 0", params.threshold);
+    detail::require(params.polarity == Polarity::both || params.polarity == Polarity::nearer, "DetectionStage",
+                    "polarity", "both or nearer", static_cast<int>(params.polarity));
     detail::require(params.warmup_iterations >= 0, "DetectionStage", "warmup_iterations", ">= 0",
                     params.warmup_iterations);
     predictions_ = Vector::Zero(shape.cells());

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 
 #include "hurdle/types.hpp"
 
@@ -28,7 +29,7 @@ namespace detail {
 
 inline void check_gain_bounds(const GainBounds& b, const char* where) {
   require(b.rate > 0.0 && b.rate < 2.0, where, "rate (alpha_gf)", "in (0, 2)", b.rate);
-  require(b.max_gain > 0.0, where, "max_gain (gf_max)", "> 0", b.max_gain);
+  require(b.max_gain > 0.0 && std::isfinite(b.max_gain), where, "max_gain (gf_max)", "> 0 and finite", b.max_gain);
   require(b.min_gain > 0.0 && b.min_gain <= b.max_gain, where, "min_gain", "in (0, max_gain]", b.min_gain);
   require(b.initial_gain >= b.min_gain && b.initial_gain <= b.max_gain, where, "initial_gain",
           "in [min_gain, max_gain]", b.initial_gain);

@@ -26,7 +26,9 @@ class GaussianGain {
   GaussianGain(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
     detail::check_shape(shape, "GaussianGain");
     detail::check_gain_bounds(params.bounds, "GaussianGain");
-    detail::require(params.sigma > 0.0, "GaussianGain", "sigma", "> 0", params.sigma);
+    detail::require(params.sigma > 0.0 && std::isfinite(params.sigma), "GaussianGain", "sigma", "> 0 and finite",
+                    params.sigma);
+    detail::require(std::isfinite(params.mean), "GaussianGain", "mean", "finite", params.mean);
     gains_ = Vector::Constant(shape.cells(), params.bounds.initial_gain);
     factor_ = Vector::Zero(shape.sensors);
   }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 
 #include "hurdle/detail/power_iteration.hpp"
 #include "hurdle/predict/concept.hpp"
@@ -41,9 +42,11 @@ class Lms {
 
   Lms(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
     detail::check_shape(shape, "Lms");
-    detail::require(params.rate_divisor > 0.0, "Lms", "rate_divisor", "> 0", params.rate_divisor);
+    detail::require(params.rate_divisor > 0.0 && std::isfinite(params.rate_divisor), "Lms", "rate_divisor",
+                    "> 0 and finite", params.rate_divisor);
     detail::require(params.calibration_samples >= 1, "Lms", "calibration_samples", ">= 1", params.calibration_samples);
-    detail::require(params.fixed_rate >= 0.0, "Lms", "fixed_rate", ">= 0", params.fixed_rate);
+    detail::require(params.fixed_rate >= 0.0 && std::isfinite(params.fixed_rate), "Lms", "fixed_rate",
+                    ">= 0 and finite", params.fixed_rate);
     const Index n = shape.inputs();
     weights_ = Matrix::Zero(n, shape.cells());
     correlation_ = Matrix::Zero(n, n * shape.phases);

@@ -3,6 +3,8 @@
 /// Newton predictor: steps through a per-phase inverse Hessian (Eq. 3.16).
 #pragma once
 
+#include <cmath>
+
 #include "hurdle/detail/symmetric.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
@@ -44,9 +46,12 @@ class Newton {
     detail::check_shape(shape, "Newton");
     detail::require(params.forgetting > 0.0 && params.forgetting <= 1.0, "Newton", "forgetting", "in (0, 1]",
                     params.forgetting);
-    detail::require(params.initial_inverse > 0.0, "Newton", "initial_inverse", "> 0", params.initial_inverse);
-    detail::require(params.regularization >= 0.0, "Newton", "regularization", ">= 0", params.regularization);
-    detail::require(params.max_rate > 0.0, "Newton", "max_rate", "> 0", params.max_rate);
+    detail::require(params.initial_inverse > 0.0 && std::isfinite(params.initial_inverse), "Newton",
+                    "initial_inverse", "> 0 and finite", params.initial_inverse);
+    detail::require(params.regularization >= 0.0 && std::isfinite(params.regularization), "Newton",
+                    "regularization", ">= 0 and finite", params.regularization);
+    detail::require(params.max_rate > 0.0 && std::isfinite(params.max_rate), "Newton", "max_rate",
+                    "> 0 and finite", params.max_rate);
     const Index n = shape.inputs();
     weights_ = Matrix::Zero(n, shape.cells());
     inverse_hessians_ = Matrix::Zero(n, n * shape.phases);

@@ -3,6 +3,8 @@
 /// Normalised LMS predictor: the LMS step scaled by 1 / ||u||^2 (beyond the dissertation).
 #pragma once
 
+#include <cmath>
+
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -27,7 +29,8 @@ class Nlms {
   Nlms(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
     detail::check_shape(shape, "Nlms");
     detail::require(params.step > 0.0 && params.step < 2.0, "Nlms", "step", "in (0, 2)", params.step);
-    detail::require(params.epsilon > 0.0, "Nlms", "epsilon", "> 0", params.epsilon);
+    detail::require(params.epsilon > 0.0 && std::isfinite(params.epsilon), "Nlms", "epsilon", "> 0 and finite",
+                    params.epsilon);
     weights_ = Matrix::Zero(shape.inputs(), shape.cells());
     step_ = Vector::Zero(shape.sensors);
   }

@@ -28,7 +28,8 @@ class ConstantRate {
 
   ConstantRate(const GridShape& shape, const Params& params) : params_(params) {
     detail::check_shape(shape, "ConstantRate");
-    detail::require(params.scale > 0.0, "ConstantRate", "scale", "> 0", params.scale);
+    detail::require(params.scale > 0.0 && std::isfinite(params.scale), "ConstantRate", "scale", "> 0 and finite",
+                    params.scale);
     confidence_ = Vector::Zero(shape.cells());
   }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 
 #include "hurdle/detail/symmetric.hpp"
 #include "hurdle/predict/concept.hpp"
@@ -34,8 +35,10 @@ class Rls {
     detail::check_shape(shape, "Rls");
     detail::require(params.min_forgetting > 0.0 && params.min_forgetting <= 1.0, "Rls", "min_forgetting",
                     "in (0, 1]", params.min_forgetting);
-    detail::require(params.initial_inverse > 0.0, "Rls", "initial_inverse", "> 0", params.initial_inverse);
-    detail::require(params.regularization >= 0.0, "Rls", "regularization", ">= 0", params.regularization);
+    detail::require(params.initial_inverse > 0.0 && std::isfinite(params.initial_inverse), "Rls", "initial_inverse",
+                    "> 0 and finite", params.initial_inverse);
+    detail::require(params.regularization >= 0.0 && std::isfinite(params.regularization), "Rls", "regularization",
+                    ">= 0 and finite", params.regularization);
     const Index n = shape.inputs();
     weights_ = Matrix::Zero(n, shape.cells());
     inverse_hessians_ = Matrix::Zero(n, n * shape.phases);
