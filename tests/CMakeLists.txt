@@ -63,3 +63,9 @@ add_test(NAME install_and_consume
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(install_and_consume PROPERTIES LABELS "build" TIMEOUT 300)
+
+# libFuzzer harness (tests/fuzz/README.md): clang only, off by default.
+option(HURDLE_BUILD_FUZZERS "Build the libFuzzer harness in tests/fuzz (clang only)" OFF)
+if(HURDLE_BUILD_FUZZERS AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_subdirectory(fuzz)
+endif()

@@ -399,11 +399,27 @@ class StateWriter {
   std::uint32_t count_ = 0;
 };
 
+/// True if `name` ends with `suffix`.
+inline bool ends_with(const char* name, const char* suffix) noexcept {
+  const std::size_t n = std::strlen(name);
+  const std::size_t k = std::strlen(suffix);
+  return n >= k && std::strcmp(name + n - k, suffix) == 0;
+}
+
 /// Visitor that reads the records into a controller's members, checking
 /// every name, type, size and value; stops at the first problem.
+///
+/// Value rules, beyond the checksum (which catches accidental damage): every
+/// real is finite; the iteration counts kept as reals (members named
+/// *.calibrated, *.updates, *.iterations) are whole numbers in [0, 2^53];
+/// every integer is >= 0, except the raw layer's bin and completed phase,
+/// which are in [-1, n_p); the reflex state is one of its three values. So
+/// even a file edited and re-sealed on purpose cannot make a later tick
+/// convert an absurd count or index.
 class StateReader {
  public:
-  StateReader(const unsigned char* data, std::size_t size) : p_(data), end_(data + size) {}
+  StateReader(const unsigned char* data, std::size_t size, Index phases = 0)
+      : p_(data), end_(data + size), phases_(phases) {}
 
   template <class T>
   void operator()(const char* name, T& member) {
@@ -510,11 +526,33 @@ class StateReader {
           fail(StateStatus::invalid_value, std::string("member \"") + name + "\" holds a non-finite value");
           return false;
         }
+        if ((ends_with(name, ".calibrated") || ends_with(name, ".updates") || ends_with(name, ".iterations")) &&
+            !(d >= 0.0 && d <= 9007199254740992.0 && d == std::floor(d))) {
+          fail(StateStatus::invalid_value,
+               std::string("member \"") + name + "\" holds a count that is not a whole number in [0, 2^53]");
+          return false;
+        }
         v = static_cast<T>(d);
       } else if constexpr (std::is_enum_v<T>) {
-        v = static_cast<T>(static_cast<std::underlying_type_t<T>>(static_cast<long long>(bits)));
+        const auto value = static_cast<long long>(bits);
+        if constexpr (std::is_same_v<T, StepOverReflex::State>) {
+          if (value < static_cast<long long>(StepOverReflex::State::kIdle) ||
+              value > static_cast<long long>(StepOverReflex::State::kActive)) {
+            fail(StateStatus::invalid_value, std::string("member \"") + name + "\" holds an unknown reflex state");
+            return false;
+          }
+        }
+        v = static_cast<T>(static_cast<std::underlying_type_t<T>>(value));
       } else {
-        v = static_cast<T>(static_cast<long long>(bits));
+        const auto value = static_cast<long long>(bits);
+        const bool phase_index = ends_with(name, "raw.bin") || ends_with(name, "raw.completed_phase");
+        const bool ok = phase_index ? (value >= -1 && value < static_cast<long long>(phases_)) : value >= 0;
+        if (!ok) {
+          fail(StateStatus::invalid_value, std::string("member \"") + name + "\" holds " + std::to_string(value) +
+                                               (phase_index ? ", not a phase in [-1, n_p)" : ", below 0"));
+          return false;
+        }
+        v = static_cast<T>(value);
       }
     }
     return true;
@@ -522,6 +560,7 @@ class StateReader {
 
   const unsigned char* p_;
   const unsigned char* end_;
+  Index phases_;
   std::size_t index_ = 0;
   StateResult result_;
 };
@@ -584,7 +623,8 @@ StateResult save_state(const Controller<P, R, G, M, C>& controller, std::ostream
 /// first, into a copy of the controller: the magic, the format version, the
 /// exact length, the CRC-32, the grid shape, the parameter fingerprint (a
 /// file from a controller with other Params or policies is refused), every
-/// member's name, type and dimensions, and that every real is finite. Only
+/// member's name, type and dimensions, and every value (io::StateReader's
+/// rules: finite reals, whole non-negative counts, indices in range). Only
 /// if all of it passes is the copy moved into `controller`; on any error
 /// the controller is unchanged and the result says what was wrong.
 template <class P, class R, class G, class M, class C>
@@ -649,7 +689,7 @@ StateResult load_state_bytes(Controller<P, R, G, M, C>& controller, const std::s
   const std::uint32_t count = io::get_u32_at(data + 48);
 
   Controller<P, R, G, M, C> scratch = controller;
-  io::StateReader reader(data + io::kStateHeaderSize, static_cast<std::size_t>(payload));
+  io::StateReader reader(data + io::kStateHeaderSize, static_cast<std::size_t>(payload), shape.phases);
   scratch.visit_state(reader);
   if (!reader.result().ok()) {
     StateResult r = reader.result();
