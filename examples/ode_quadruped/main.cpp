@@ -30,6 +30,18 @@ int main(int argc, char** argv) {
   app.add_option("--knee-amplitude", o.gait.knee_amplitude, "CPG knee flexion in swing, rad")->capture_default_str();
   app.add_option("--reflex-hip", o.gait.reflex_hip, "reflex extra hip amplitude k_rs, rad")->capture_default_str();
   app.add_option("--reflex-knee", o.gait.reflex_knee, "reflex extra knee amplitude k_rk, rad")->capture_default_str();
+  app.add_option("--stride-gain", o.learner.stride_gain, "k_bl, rad of hip amplitude per unit of bl")
+      ->capture_default_str();
+  app.add_option("--threshold", o.learner.threshold, "detection threshold (Eq. 3.21), normalised units")
+      ->capture_default_str();
+  app.add_flag("--no-learning{false}", o.learn, "baseline: record the learning signals but do not learn");
+  app.add_flag("--release-at-touchdown{false}", o.gait.hold_hip_boost,
+               "release the reflex hip boost at the CPG's touchdown (the library's reflex as is)");
+  app.add_option("--servo-speed", o.robot.servo_max_speed, "servo speed limit, rad/s")->capture_default_str();
+  app.add_option("--servo-gain", o.robot.servo_gain, "servo gain K, 1/s")->capture_default_str();
+  app.add_option("--friction", o.world.friction, "Coulomb friction of the paws")->capture_default_str();
+  app.add_flag("--knee-in-front{false}", o.robot.fore_paw_flexes_forward,
+               "fore knees flex the paw backward-up (knee in front) instead of forward-up");
   app.add_option("--obstacle-height", o.world.obstacle_height, "m")->capture_default_str();
   app.add_option("--obstacle-depth", o.world.obstacle_depth, "m, along the path")->capture_default_str();
   app.add_option("--noise", o.range.lookup.noise_scale, "factor on Table 4.2's range noise (0 = none)")
@@ -41,6 +53,8 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
   CLI11_PARSE(app, argc, argv);
   o.progress = !quiet;
+  // With the knee in front, the fore legs' stance posture mirrors the hind legs'.
+  if (!o.robot.fore_paw_flexes_forward) o.gait.fore_hip_offset = -o.gait.fore_hip_offset;
   try {
     if (!distance.empty() && (distance.back() == 'L' || distance.back() == 'l')) {
       o.distance = std::stod(distance.substr(0, distance.size() - 1));

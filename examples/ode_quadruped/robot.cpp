@@ -85,7 +85,7 @@ Robot::Robot(dWorldID world, dSpaceID space, const RobotParams& params, double t
     knee_[leg] = dJointCreateHinge(world, nullptr);
     dJointAttach(knee_[leg], thigh_[leg], shank_[leg]);
     dJointSetHingeAnchor(knee_[leg], hx, hy, knee_z);
-    dJointSetHingeAxis(knee_[leg], 0, is_fore(leg) ? 1 : -1, 0);
+    dJointSetHingeAxis(knee_[leg], 0, is_fore(leg) && p_.fore_paw_flexes_forward ? 1 : -1, 0);
 
     const double hs = p_.stop_factor * p_.hip_travel;
     dJointSetHingeParam(hip_[leg], dParamLoStop, -hs);

@@ -3,7 +3,11 @@
 /// The scenarios: walk (straight-line check) and learn-fixed (issue 4).
 #include "quadruped/scenario.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -63,6 +67,34 @@ Outcome run_walk(const Options& o, std::ostream& out, std::ostream& err) {
   const double forward = dx * std::cos(yaw0) + dy * std::sin(yaw0);
   const double lateral = -dx * std::sin(yaw0) + dy * std::cos(yaw0);
   const double heading = yaw1 - yaw0;
+  // Swing clearance of the fore-right paw: three normal swings, then one
+  // reflex swing, each measured from lift-off to touchdown.
+  struct Swing {
+    double lift = 0, reach = 0;
+  };
+  auto measure_swing = [&]() {
+    while (brain.in_swing(kRightFore)) corridor.tick();
+    while (!brain.in_swing(kRightFore)) corridor.tick();
+    double paw[3];
+    world.robot().paw_position(kRightFore, paw);
+    const double x_start = paw[0];
+    Swing sw;
+    while (brain.in_swing(kRightFore)) {
+      corridor.tick();
+      world.robot().paw_position(kRightFore, paw);
+      sw.lift = std::max(sw.lift, paw[2] - o.robot.paw_radius);
+    }
+    sw.reach = paw[0] - x_start;
+    return sw;
+  };
+  Swing normal;
+  for (int k = 0; k < 3; ++k) {
+    const Swing sw = measure_swing();
+    normal.lift = std::max(normal.lift, sw.lift);
+    normal.reach += sw.reach / 3;
+  }
+  brain.force_reflex();
+  const Swing reflex = measure_swing();
   out << "walk: " << o.strides << " strides, T = " << o.gait.period << " s, dt = " << o.world.dt << " s\n"
       << "  stride length L      " << fmt("%.4f", L) << " m (warm-up " << fmt("%.4f", L0) << ")\n"
       << "  forward distance     " << fmt("%.3f", forward) << " m\n"
@@ -72,6 +104,9 @@ Outcome run_walk(const Options& o, std::ostream& out, std::ostream& err) {
       << "  range sensor height  " << fmt("%.4f", watch.sensor_z_sum / static_cast<double>(std::max<long>(1, watch.ticks))) << " m (mean)\n"
       << "  max |pitch|, |roll|  " << fmt("%.2f", watch.max_pitch * 180 / M_PI) << ", "
       << fmt("%.2f", watch.max_roll * 180 / M_PI) << " deg\n"
+      << "  fore-right swing     lift " << fmt("%.4f", normal.lift) << " m, reach " << fmt("%.4f", normal.reach)
+      << " m (normal); lift " << fmt("%.4f", reflex.lift) << " m, reach " << fmt("%.4f", reflex.reach)
+      << " m (reflex)\n"
       << "  real-time factor     " << fmt("%.1f", corridor.timing().real_time_factor()) << "\n";
   (void)err;
   Outcome r;
@@ -84,12 +119,287 @@ Outcome run_walk(const Options& o, std::ostream& out, std::ostream& err) {
   return r;
 }
 
+
+/// CSV logs of a learning run (--out DIR).
+template <class Brain>
+struct LearnLog : CorridorObserver {
+  LearnLog(const std::string& dir, const Brain& b, const World& w, int sensors) : brain(b), world(w), ns(sensors) {
+    if (dir.empty()) return;
+    std::filesystem::create_directories(dir);
+    detections.open(dir + "/detections.csv");
+    bl.open(dir + "/bl.csv");
+    strides.open(dir + "/strides.csv");
+    trials.open(dir + "/trials.csv");
+    poses.open(dir + "/poses.csv");
+    if (!detections || !bl || !strides || !trials) throw std::runtime_error("cannot write logs in " + dir);
+    detections << "time,trial,phase";
+    for (int i = 0; i < ns; ++i) detections << ",y" << i;
+    for (int i = 0; i < ns; ++i) detections << ",d" << i;
+    for (int i = 0; i < ns; ++i) detections << ",o" << i;
+    detections << '\n';
+    bl << "time,trial,phase,bl,stride_modulation,obstacle_distance,reflex\n";
+    poses << "time,trial,torso_x,torso_y,torso_z,yaw,pitch,roll,obstacle_near_x,obstacle_active";
+    for (int leg = 0; leg < kLegs; ++leg) {
+      poses << ",paw" << leg << "_x,paw" << leg << "_z,hip" << leg << ",knee" << leg << ",touch" << leg;
+    }
+    poses << '\n';
+    strides << "time,trial,length,reflex\n";
+    trials << "trial,distance,learning_signals,signal,sensor,applied,collisions,reflexes,reflex_start_distance,"
+              "cleared,duration,mean_stride,bl_min,bl_max,heading_reset_deg\n";
+    enabled = true;
+  }
+  void on_tick(double t, const SensorFrame& s) override {
+    if (!enabled) return;
+    const auto& c = brain.controller();
+    const auto& r = brain.last_tick();
+    if (r.phase_completed) {
+      const hurdle::Index j = r.completed_phase;
+      const auto& det = c.detection();
+      detections << t << ',' << trial << ',' << j;
+      for (int i = 0; i < ns; ++i) detections << ',' << c.raw().ranges()(i);
+      for (int i = 0; i < ns; ++i) detections << ',' << det.errors()(c.shape().cell(i, j));
+      for (int i = 0; i < ns; ++i) detections << ',' << det.detections()(c.shape().cell(i, j));
+      detections << '\n';
+    }
+    if (++tick_count % 10 == 0) {
+      bl << t << ',' << trial << ',' << c.current_phase() << ',' << c.map().output() << ','
+         << c.stride_modulation() << ',' << (std::isfinite(s.obstacle_distance) ? s.obstacle_distance : -1.0) << ','
+         << (brain.reflex_active() ? 1 : 0) << '\n';
+      const Robot& rb = world.robot();
+      const dReal* p = dBodyGetPosition(rb.torso());
+      double yaw, pitch, roll;
+      rb.attitude(yaw, pitch, roll);
+      poses << t << ',' << trial << ',' << p[0] << ',' << p[1] << ',' << p[2] << ',' << yaw << ',' << pitch << ','
+            << roll << ',' << world.obstacle_near_x() << ',' << (world.obstacle_active() ? 1 : 0);
+      for (int leg = 0; leg < kLegs; ++leg) {
+        double paw[3];
+        rb.paw_position(leg, paw);
+        const PawTouch& tc = world.touch()[leg];
+        // Touch code: bit 0 base/ground, 1 base/obstacle, 2 fore/obstacle, 3 back/obstacle.
+        const int code = (tc.base_ground ? 1 : 0) | (tc.base_obstacle ? 2 : 0) | (tc.fore_obstacle ? 4 : 0) |
+                         (tc.back_obstacle ? 8 : 0);
+        poses << ',' << paw[0] << ',' << paw[2] << ',' << rb.hip_angle(leg) << ',' << rb.knee_flexion(leg) << ','
+              << code;
+      }
+      poses << '\n';
+    }
+  }
+  void on_stride(const StrideRecord& r) override {
+    if (enabled) strides << r.time << ',' << r.trial << ',' << r.length << ',' << (r.reflex ? 1 : 0) << '\n';
+  }
+  void on_trial(const TrialResult& r) override {
+    if (enabled) {
+      trials << r.index << ',' << r.distance << ',' << r.learning_signals << ',' << r.signal << ',' << r.sensor << ','
+             << (r.signal_applied ? 1 : 0) << ',' << r.collisions << ',' << r.reflexes << ','
+             << r.reflex_start_distance << ',' << (r.cleared ? 1 : 0) << ',' << r.duration << ',' << r.mean_stride
+             << ',' << r.bl_min << ',' << r.bl_max << ',' << r.heading_before_reset * 180 / M_PI << '\n';
+    }
+    trial = r.index + 1;
+  }
+  const Brain& brain;
+  const World& world;
+  int ns;
+  bool enabled = false;
+  int trial = 0;
+  long tick_count = 0;
+  std::ofstream detections, bl, strides, trials, poses;
+};
+
+nlohmann::json trial_json(const TrialResult& r) {
+  return {{"index", r.index},
+          {"distance", r.distance},
+          {"learning_signals", r.learning_signals},
+          {"signal", r.signal},
+          {"sensor", r.sensor},
+          {"signal_applied", r.signal_applied},
+          {"collisions", r.collisions},
+          {"reflexes", r.reflexes},
+          {"reflex_start_distance", std::isnan(r.reflex_start_distance) ? nlohmann::json(nullptr)
+                                                                         : nlohmann::json(r.reflex_start_distance)},
+          {"cleared", r.cleared},
+          {"fallen", r.fallen},
+          {"duration", r.duration},
+          {"mean_stride", r.mean_stride},
+          {"bl_min", r.bl_min},
+          {"bl_max", r.bl_max},
+          {"heading_reset_deg", r.heading_before_reset * 180 / M_PI}};
+}
+
+void print_trial_header(std::ostream& out) {
+  out << "trial  distance_m  signal  sensor  collisions  reflex_d_m  cleared  stride_m   bl_min   bl_max\n";
+}
+void print_trial(std::ostream& out, const TrialResult& r) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%5d  %10.4f  %6d  %6s  %10d  %10.4f  %7s  %8.4f  %7.3f  %7.3f\n", r.index + 1,
+                r.distance, r.signal, r.sensor.empty() ? "-" : r.sensor.c_str(), r.collisions,
+                r.reflex_start_distance, r.cleared ? "yes" : "no", r.mean_stride, r.bl_min, r.bl_max);
+  out << buf;
+}
+
+/// A trial plan: the start distance of every trial and how to judge the run.
+/// learn-fixed and reflex-sweep are plans; issue 5's scenarios (learn-two,
+/// learn-shift, learn-many) are further plans over the same trial loop.
+struct Plan {
+  std::string name;
+  bool learn = true;
+  /// Start distance (m) of trial k, given the measured stride length L (m).
+  std::function<double(int k, double L)> distance;
+};
+
+/// Runs a plan's trials with hurdle's controller (learning persists across
+/// trials) and judges it: learned = no learning signal and every trial
+/// cleared in the last quiet_last trials.
+template <class Ctrl>
+Outcome run_trials(const Options& o, const Plan& plan, std::ostream& out, std::ostream& err) {
+  World world(o.world, o.robot, o.range, o.seed);
+  const int ns = world.range().count();
+  ControllerBrain<Ctrl> brain(controller_params<Ctrl>(o.gait, o.learner, ns, o.trial.reflex_k));
+  TrialParams tp = o.trial;
+  tp.send_signals = o.learn && plan.learn;
+  Corridor<ControllerBrain<Ctrl>> corridor(world, brain, tp);
+  LearnLog<ControllerBrain<Ctrl>> log(o.out_dir, brain, world, ns);
+  corridor.set_observer(&log);
+  const double L = corridor.warm_up();
+  const double distance = plan.distance(0, L);
+  if (o.progress) {
+    err << plan.name << ": seed " << o.seed << ", predictor " << o.predictor << ", gain " << o.gain << ", L = " << L
+        << " m, first distance " << distance << " m (" << distance / L << " L), " << o.trials << " trials\n";
+  }
+  print_trial_header(out);
+  Outcome res;
+  res.stride_length = L;
+  int last_signal = 0;
+  for (int k = 0; k < o.trials; ++k) {
+    const TrialResult r = corridor.run_trial(plan.distance(k, L));
+    res.trials.push_back(r);
+    if (r.learning_signals > 0) last_signal = k + 1;
+    print_trial(out, r);
+    if (o.progress) {
+      err << "  trial " << (k + 1) << "/" << o.trials << ": " << (r.signal == 0 ? "no signal" : r.sensor + " touch")
+          << (r.cleared ? "" : ", not cleared") << (r.fallen ? ", FELL" : "") << "\n";
+    }
+    if (r.fallen) break;
+  }
+  const bool fell = corridor.fallen();
+  res.timing = corridor.timing();
+  res.trials_to_learn = last_signal;
+  int quiet_signals = 0, quiet_uncleared = 0;
+  const int quiet = std::min(o.quiet_last, o.trials);
+  const int done = static_cast<int>(res.trials.size());
+  for (int k = std::max(0, done - quiet); k < done; ++k) {
+    quiet_signals += res.trials[k].learning_signals;
+    quiet_uncleared += res.trials[k].cleared ? 0 : 1;
+  }
+  int total_signals = 0;
+  for (const auto& r : res.trials) total_signals += r.learning_signals;
+  res.success = !fell && done == o.trials && o.trials > quiet && quiet_signals == 0 && quiet_uncleared == 0;
+  std::ostringstream v;
+  if (fell) {
+    v << "VERDICT: fell in trial " << done << " (not learned)";
+  } else if (!plan.learn) {
+    int clean = 0;
+    for (const auto& r : res.trials) clean += (r.learning_signals == 0 && r.cleared) ? 1 : 0;
+    res.success = clean > 0 && clean < o.trials;
+    v << "VERDICT: without learning the reflex clears the obstacle cleanly from " << clean << " of " << o.trials
+      << " start distances (" << (res.success ? "something to learn" : clean == 0 ? "never" : "always: nothing to learn")
+      << ")";
+  } else {
+  v << "VERDICT: " << (res.success ? "learned" : "not learned") << " (";
+  if (res.success) {
+    v << "no learning signal in the last " << quiet << " of " << o.trials << " trials; " << total_signals
+      << " signals, the last in trial " << last_signal;
+  } else {
+    v << quiet_signals << " learning signals and " << quiet_uncleared << " uncleared trials in the last " << quiet
+      << " of " << o.trials << "; " << total_signals << " signals in all";
+  }
+  v << "; L = " << fmt("%.4f", L) << " m, real-time factor " << fmt("%.1f", res.timing.real_time_factor()) << ")";
+  }
+  res.verdict = v.str();
+
+  const Timing& t = res.timing;
+  const double steps = t.sim_s / o.world.dt;
+  nlohmann::json j = {{"scenario", plan.name},
+                      {"seed", o.seed},
+                      {"predictor", o.predictor},
+                      {"gain", o.gain},
+                      {"learning", o.learn && plan.learn},
+                      {"dt", o.world.dt},
+                      {"stride_length", L},
+                      {"distance", distance},
+                      {"distance_strides", distance / L},
+                      {"trials_to_learn", last_signal},
+                      {"learning_signals_total", total_signals},
+                      {"learning_signals_last", quiet_signals},
+                      {"quiet_window", quiet},
+                      {"learned", res.success},
+                      {"fell", fell},
+                      {"real_time_factor", t.real_time_factor()},
+                      {"learner_share", t.brain_share()},
+                      {"physics_us_per_step", 1e6 * t.physics_s / steps},
+                      {"controller_us_per_step", 1e6 * t.brain_s / steps},
+                      {"simulated_s", t.sim_s},
+                      {"rejected_ticks", brain.bad_status()},
+                      {"obstacle", {{"height", o.world.obstacle_height}, {"depth", o.world.obstacle_depth},
+                                    {"width", o.world.obstacle_width}}},
+                      {"verdict", res.verdict}};
+  j["trials"] = nlohmann::json::array();
+  for (const auto& r : res.trials) j["trials"].push_back(trial_json(r));
+  res.json = j.dump(2);
+  if (o.progress) {
+    err << "real-time factor " << t.real_time_factor() << ", controller share of a step " << 100 * t.brain_share()
+        << " %\n";
+  }
+  return res;
+}
+
+
+template <class Predictor>
+Outcome dispatch_gain(const Options& o, const Plan& plan, std::ostream& out, std::ostream& err) {
+  using hurdle::ConfidenceRate;
+  using hurdle::StmMap;
+  if (o.gain == "gaussian")
+    return run_trials<hurdle::Controller<Predictor, ConfidenceRate, hurdle::GaussianGain, StmMap, HoldingCpg>>(
+        o, plan, out, err);
+  if (o.gain == "confidence")
+    return run_trials<hurdle::Controller<Predictor, ConfidenceRate, hurdle::ConfidenceGain, StmMap, HoldingCpg>>(
+        o, plan, out, err);
+  throw std::invalid_argument("unknown --gain '" + o.gain + "' (gaussian, confidence)");
+}
+
+/// Picks the controller type from --predictor and --gain.
+Outcome run_plan(const Options& o, const Plan& plan, std::ostream& out, std::ostream& err) {
+  if (o.predictor == "lms") return dispatch_gain<hurdle::Lms>(o, plan, out, err);
+  if (o.predictor == "newton") return dispatch_gain<hurdle::Newton>(o, plan, out, err);
+  if (o.predictor == "nlms") return dispatch_gain<hurdle::Nlms>(o, plan, out, err);
+  if (o.predictor == "rls") return dispatch_gain<hurdle::Rls>(o, plan, out, err);
+  throw std::invalid_argument("unknown --predictor '" + o.predictor + "' (lms, newton, nlms, rls)");
+}
+
+double start_distance(const Options& o, double L) { return o.distance_in_strides ? o.distance * L : o.distance; }
+
+/// learn-fixed: the same start distance every trial (dissertation Fig. 5.24).
+Outcome run_learn_fixed(const Options& o, std::ostream& out, std::ostream& err) {
+  Plan plan{"learn-fixed", true, [&o](int, double L) { return start_distance(o, L); }};
+  return run_plan(o, plan, out, err);
+}
+
+/// reflex-sweep: no learning; trial k starts at d + k L / trials, so the
+/// trials cover one stride length of start distances: where the reflex alone
+/// clears the obstacle and which touch fails it elsewhere.
+Outcome run_reflex_sweep(const Options& o, std::ostream& out, std::ostream& err) {
+  const int n = o.trials;
+  Plan plan{"reflex-sweep", false, [&o, n](int k, double L) { return start_distance(o, L) + L * k / n; }};
+  return run_plan(o, plan, out, err);
+}
+
 }  // namespace
 
-std::vector<std::string> scenario_names() { return {"walk", "learn-fixed"}; }
+std::vector<std::string> scenario_names() { return {"walk", "learn-fixed", "reflex-sweep"}; }
 
 Outcome run_scenario(const Options& o, std::ostream& out, std::ostream& err) {
   if (o.scenario == "walk") return run_walk(o, out, err);
+  if (o.scenario == "learn-fixed") return run_learn_fixed(o, out, err);
+  if (o.scenario == "reflex-sweep") return run_reflex_sweep(o, out, err);
   throw std::invalid_argument("unknown scenario '" + o.scenario + "'");
 }
 

@@ -111,14 +111,23 @@ void World::collide_pair(dGeomID a, dGeomID b) {
     const dReal* nrm = contact[k].geom.normal;
     PawTouch& t = touch_[ta->leg];
     const double paw_x = dGeomGetPosition(a)[0];
-    if (on_obstacle && paw_x > obstacle_far_x()) {
-      t.back_obstacle = true;
+    if (on_obstacle) {
+      // The back sensor counts only after stepping over (paw centre beyond
+      // the far face); before that any touch that is not on the front of
+      // the paw is a base touch (on top of the obstacle or clipping an edge).
+      if (paw_x > obstacle_far_x()) {
+        t.back_obstacle = true;
+      } else if (nrm[2] < kBaseNormalZ && nrm[0] < 0) {
+        t.fore_obstacle = true;
+      } else {
+        t.base_obstacle = true;
+      }
     } else if (nrm[2] >= kBaseNormalZ) {
-      (on_obstacle ? t.base_obstacle : t.base_ground) = true;
+      t.base_ground = true;
     } else if (nrm[0] < 0) {
-      (on_obstacle ? t.fore_obstacle : t.fore_ground) = true;
+      t.fore_ground = true;
     } else {
-      (on_obstacle ? t.back_obstacle : t.back_ground) = true;
+      t.back_ground = true;
     }
   }
 }

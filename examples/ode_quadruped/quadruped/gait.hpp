@@ -5,6 +5,8 @@
 
 #include <hurdle/cpg/hopf_cpg.hpp>
 
+#include "quadruped/holding_cpg.hpp"
+
 #include <array>
 #include <limits>
 
@@ -19,7 +21,7 @@ struct GaitSettings {
   double period = 1.0;        ///< stride period T
   double duty_factor = 0.75;  ///< walk
   double phase_relation = 0.75;
-  double hip_amplitude = 0.18;  ///< A_hip of every leg: L ≈ 7 cm, the dissertation's
+  double hip_amplitude = 0.16;  ///< A_hip of every leg: L ≈ 7 cm, the dissertation's
   double knee_amplitude = 0.5;  ///< A_knee: knee flexion at mid-swing
   /// Stance posture: thigh and shank at equal and opposite angles put the paw
   /// under the hip with the knee flexed by knee_offset.
@@ -27,13 +29,17 @@ struct GaitSettings {
   double fore_hip_offset = -0.2;
   double hind_hip_offset = 0.2;
   /// Step-over reflex (k_rs, k_rk): extra hip and knee amplitude for one swing.
-  double reflex_hip = 0.20;
-  double reflex_knee = 0.9;
+  double reflex_hip = 0.35;
+  double reflex_knee = 1.0;
+  /// Hold the reflex hip boost through the stance after the reflex swing
+  /// and release it at the next lift-off (see HoldingCpg).
+  bool hold_hip_boost = true;
 };
 
-/// HopfCpg parameters for a GaitSettings.
-inline hurdle::HopfCpg::Params cpg_params(const GaitSettings& g) {
-  hurdle::HopfCpg::Params p;
+/// CPG parameters for a GaitSettings.
+inline HoldingCpg::Params cpg_params(const GaitSettings& g) {
+  HoldingCpg::Params p;
+  p.hold_hip_boost = g.hold_hip_boost;
   p.period = g.period;
   p.gait = hurdle::Gait::make(g.duty_factor, g.phase_relation);
   p.reference_leg = hurdle::kRightFore;
@@ -44,7 +50,7 @@ inline hurdle::HopfCpg::Params cpg_params(const GaitSettings& g) {
   return p;
 }
 
-/// A brain that walks with HopfCpg and fires the step-over reflex from the
+/// A brain that walks with the CPG and fires the step-over reflex from the
 /// true distance, but learns nothing: for the walking checks and as the
 /// baseline of the learning runs.
 class CpgBrain {
@@ -57,8 +63,12 @@ class CpgBrain {
     if (swing && !was_swing_ && armed_) {
       cpg_.set_leg_boost(hurdle::kRightFore, g_.reflex_hip, g_.reflex_knee);
       armed_ = false;
+      boosted_ = true;
     }
-    if (!swing && was_swing_) cpg_.set_leg_boost(hurdle::kRightFore, 0, 0);
+    if (!swing && was_swing_) {
+      cpg_.set_leg_boost(hurdle::kRightFore, 0, 0);
+      boosted_ = false;
+    }
     was_swing_ = swing;
     cpg_.step(dt);
     Eigen::Matrix<double, 8, 1> out;
@@ -70,14 +80,17 @@ class CpgBrain {
   bool learning_signal(int) { return false; }
   double bl() const { return 0.0; }
   void set_stride_reference(double L) { stride_ = L; }
-  hurdle::HopfCpg& cpg() { return cpg_; }
+  HoldingCpg& cpg() { return cpg_; }
+  /// Makes the next swing of the fore-right leg a reflex swing (clearance checks).
+  void force_reflex() { armed_ = true; }
+  bool reflex_active() const { return boosted_; }
 
  private:
   GaitSettings g_;
   double k_;
-  hurdle::HopfCpg cpg_;
+  HoldingCpg cpg_;
   double stride_ = 0.07;
-  bool armed_ = false, was_swing_ = false;
+  bool armed_ = false, was_swing_ = false, boosted_ = false;
 };
 
 }  // namespace quadruped

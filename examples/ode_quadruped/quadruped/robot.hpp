@@ -37,14 +37,17 @@ struct RobotParams {
   double paw_radius = 0.010, paw_width = 0.024;
   /// Velocity servo: vel = clamp(gain (q_target - q), +-max_speed), torque <= max_torque.
   /// Defaults are a Dynamixel AX-12's: 1.5 N m stall torque, about 6 rad/s.
-  double servo_gain = 30.0;        ///< 1/s
-  double servo_max_speed = 6.0;    ///< rad/s
+  double servo_gain = 50.0;        ///< 1/s
+  double servo_max_speed = 12.0;   ///< rad/s
   double servo_max_torque = 1.5;   ///< N m
   /// Joint travel the gait may ask for; stops sit at 1.3x the travel so the
   /// servo, not the stop, limits motion.
   double hip_travel = 0.9;   ///< |hip| <= travel
-  double knee_travel = 1.8;  ///< knee flexion in [-0.2, travel]
+  double knee_travel = 2.0;  ///< knee flexion in [-0.2, travel]
   double stop_factor = 1.3;
+  /// Knee flexion moves the fore paws forward-up (elbow behind, true) or
+  /// backward-up (knee in front, false); the hind paws always go backward-up.
+  bool fore_paw_flexes_forward = true;
 };
 
 /// The four legs' joints and bodies. Angles follow one convention for every

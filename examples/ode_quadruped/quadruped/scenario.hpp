@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "quadruped/brain.hpp"
 #include "quadruped/gait.hpp"
 #include "quadruped/trial.hpp"
 #include "quadruped/world.hpp"
@@ -35,6 +36,8 @@ struct Options {
   RangeParams range{};
   GaitSettings gait{};
   TrialParams trial{};
+  LearnerSettings learner{};
+  bool learn = true;      ///< false: the same trials with the learner's output ignored (baseline)
 };
 
 /// What a scenario hands back (also written to --json).

@@ -68,13 +68,15 @@ class RangeScanner {
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
 
-/// Touch sensors of one paw, from this step's contacts. Each is "on the
-/// ground" or "on the obstacle". A contact is classified by its normal in the
-/// shank's frame (the paw is part of the shank): pushed along the shank
-/// axis (from below) -> base; pushed backward (hit from the front) -> fore;
-/// pushed forward -> back. A base contact with the obstacle whose paw centre
-/// is already beyond the obstacle's far face is the back edge of the paw on
-/// the obstacle's far edge after stepping over: it counts as back.
+/// Touch sensors of one paw, from this step's contacts, each "on the ground"
+/// or "on the obstacle". A contact is classified by its normal (the paw is a
+/// round capsule, so the normal says which side of the paw is touched):
+/// pushed up (normal within 50 degrees of vertical) -> base; pushed backward
+/// (touched on its front) -> fore; pushed forward -> back. On the obstacle
+/// the back sensor counts only after stepping over, i.e. with the paw centre
+/// beyond the obstacle's far face; before that a touch that is not on the
+/// front of the paw (on top of the obstacle, or clipping its edge from
+/// above) is a base touch.
 struct PawTouch {
   bool base_ground = false, base_obstacle = false;
   bool fore_ground = false, fore_obstacle = false;

@@ -44,9 +44,11 @@ struct TrialResult {
   int signal = 0;              ///< delta sent: +1, -1, or 0 (none)
   int learning_signals = 0;    ///< 0 or 1 (one per trial)
   std::string sensor;          ///< which touch gave it: "fore", "base", "back" or ""
+  bool signal_applied = false; ///< the map took it (not ignored by its cool-down)
   int collisions = 0;          ///< contact episodes of any robot part with the obstacle
   int reflexes = 0;            ///< reflex swings of the fore-right leg
   bool cleared = false;        ///< the paw passed the obstacle before the time-out
+  bool fallen = false;         ///< the robot fell (torso low or tilted over)
   double duration = 0.0;       ///< s
   double mean_stride = 0.0;    ///< m, over the trial's complete strides
   double bl_min = 0.0, bl_max = 0.0;  ///< range of the map's output during the trial
@@ -62,6 +64,7 @@ struct TrialParams {
   int gap_strides = 2;         ///< strides walked with no obstacle between trials
   int warmup_strides = 12;     ///< strides walked before the first trial; the last 6 give L
   bool heading_reset = true;   ///< rotate the robot back to heading 0 at each trial start
+  bool send_signals = true;    ///< false: signals are recorded but not given to the learner (baseline)
 };
 
 /// Wall-clock accounting.
@@ -86,6 +89,7 @@ struct CorridorObserver {
 ///   double stride_phase() const      // reference (fore-right) leg, [0, 1)
 ///   bool in_swing(int leg) const
 ///   bool learning_signal(int delta)  // true if applied
+///   bool reflex_active() const       // the fore-right leg is in its reflex swing
 ///   double bl() const                // the map's output (0 for a bare CPG)
 ///   void set_stride_reference(double L)   // tells the reflex the usual stride length
 template <class Brain>
@@ -109,16 +113,26 @@ class Corridor {
     timing_.physics_s += std::chrono::duration<double>(t2 - t1).count();
     timing_.sim_s += w_.params().dt;
     track_stride();
+    const double z = dBodyGetPosition(w_.robot().torso())[2];
+    if (z < 0.6 * w_.robot().leg_length() || std::abs(frame_.pitch) > 0.8 || std::abs(frame_.roll) > 0.8) {
+      fallen_ = true;
+    }
     if (obs_ != nullptr) obs_->on_tick(w_.time(), frame_);
   }
+
+  /// True once the robot has fallen (torso below 0.6 leg lengths, or
+  /// pitched or rolled by more than 0.8 rad); it stays true.
+  bool fallen() const { return fallen_; }
 
   /// Walks n complete strides; returns their mean length (m).
   double walk_strides(int n) {
     const std::size_t first = strides_.size();
-    while (static_cast<int>(strides_.size() - first) < n) tick();
+    const double t_end = w_.time() + 3.0 * n + 5.0;
+    while (static_cast<int>(strides_.size() - first) < n && !fallen_ && w_.time() < t_end) tick();
     double sum = 0;
     for (std::size_t k = first; k < strides_.size(); ++k) sum += strides_[k].length;
-    return n > 0 ? sum / n : 0.0;
+    const std::size_t got = strides_.size() - first;
+    return got > 0 ? sum / static_cast<double>(got) : 0.0;
   }
 
   /// Warm-up: walks, then measures the usual stride length L and hands it to
@@ -151,8 +165,7 @@ class Corridor {
     current_trial_ = trial_count_;
     const double t_start = w_.time();
     const std::size_t first_stride = strides_.size();
-    bool was_swing = b_.in_swing(kRightFore);
-    bool armed = false, reflex_swing = false, touching = false, lifted = false;
+    bool was_reflex = false, touching = false, lifted = false, in_reflex = false;
     r.bl_min = r.bl_max = b_.bl();
     while (true) {
       tick();
@@ -161,26 +174,19 @@ class Corridor {
       r.bl_max = std::max(r.bl_max, bl);
       const PawTouch& t = w_.touch()[kRightFore];
       const bool swing = b_.in_swing(kRightFore);
-      const double dist = frame_.obstacle_distance;
-      // The same rule as the reflex: armed below k L while the paw stands,
-      // the next swing is the reflex swing.
-      if (!swing && dist < p_.reflex_k * stride_length_ && robot.paw_back_x(kRightFore) < w_.obstacle_near_x()) {
-        armed = true;
-      }
-      if (swing && !was_swing) {
-        reflex_swing = armed;
+      const bool reflex_swing = b_.reflex_active();
+      // The reflex swing, for the touch sensors, lasts from the reflex
+      // lift-off until the paw is back on the floor (the CPG's touchdown
+      // comes earlier: the servos lag).
+      if (reflex_swing && !was_reflex) {
+        ++r.reflexes;
         lifted = false;
-        if (armed) {
-          ++r.reflexes;
-          if (std::isnan(r.reflex_start_distance)) r.reflex_start_distance = dist;
-        }
-        armed = false;
+        in_reflex = true;
+        if (std::isnan(r.reflex_start_distance)) r.reflex_start_distance = frame_.obstacle_distance;
       }
-      if (!swing && was_swing) reflex_swing = false;
-      // The base sensor must first go quiet after lift-off; a base touch on
-      // the obstacle after that, during the reflex swing, is "early".
-      if (reflex_swing && !t.base()) lifted = true;
-      was_swing = swing;
+      was_reflex = reflex_swing;
+      if (in_reflex && !t.base()) lifted = true;
+      if (in_reflex && lifted && t.base_ground && !reflex_swing) in_reflex = false;
       const bool hit = w_.robot_hit_obstacle();
       if (hit && !touching) ++r.collisions;
       touching = hit;
@@ -189,15 +195,15 @@ class Corridor {
         int delta = 0;
         if (t.back_obstacle) {
           delta = +1, r.sensor = "back";
-        } else if (reflex_swing && t.fore_obstacle) {
+        } else if (in_reflex && t.fore_obstacle) {
           delta = -1, r.sensor = "fore";
-        } else if (reflex_swing && lifted && t.base_obstacle) {
+        } else if (in_reflex && lifted && t.base_obstacle) {
           delta = -1, r.sensor = "base";
         }
         if (delta != 0) {
           r.signal = delta;
-          r.learning_signals = b_.learning_signal(delta) ? 1 : 0;
-          if (r.learning_signals == 0) r.learning_signals = 1;  // counted even if the map's cool-down ignored it
+          r.learning_signals = 1;
+          r.signal_applied = p_.send_signals && b_.learning_signal(delta);
         }
       }
       // Done when the fore-right paw stands on the floor beyond the obstacle.
@@ -205,9 +211,10 @@ class Corridor {
         r.cleared = true;
         break;
       }
-      if (w_.time() - t_start > p_.timeout) break;
+      if (w_.time() - t_start > p_.timeout || fallen_) break;
     }
     w_.park_obstacle();
+    r.fallen = fallen_;
     current_trial_ = -1;
     r.duration = w_.time() - t_start;
     double sum = 0;
@@ -257,7 +264,7 @@ class Corridor {
   void track_stride() {
     const double phase = b_.stride_phase();
     const dReal* p = dBodyGetPosition(w_.robot().torso());
-    if (b_.in_swing(kRightFore) && current_trial_ >= 0) stride_reflex_ |= frame_.obstacle_distance < 1e9;
+    stride_reflex_ = stride_reflex_ || b_.reflex_active();
     if (phase + 0.5 < last_phase_) {  // wrapped: the reference leg touched down
       if (have_start_) {
         double yaw, pitch, roll;
@@ -266,7 +273,8 @@ class Corridor {
         s.time = w_.time();
         s.length = (p[0] - start_[0]) * std::cos(yaw) + (p[1] - start_[1]) * std::sin(yaw);
         s.trial = current_trial_;
-        s.reflex = false;
+        s.reflex = stride_reflex_;
+        stride_reflex_ = false;
         strides_.push_back(s);
         if (obs_ != nullptr) obs_->on_stride(s);
       }
@@ -290,6 +298,7 @@ class Corridor {
   double last_phase_ = 0.0;
   double stride_length_ = 0.07;
   int trial_count_ = 0;
+  bool fallen_ = false;
   int current_trial_ = -1;
 };
 

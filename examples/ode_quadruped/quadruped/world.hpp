@@ -28,7 +28,7 @@ struct WorldParams {
   /// covers the right paws only (the left legs never meet it; the trial ends,
   /// and the obstacle is moved on, before the right hind paw reaches it).
   double obstacle_height = 0.03;  ///< m
-  double obstacle_depth = 0.02;   ///< m, along the walking direction
+  double obstacle_depth = 0.01;   ///< m, along the walking direction
   double obstacle_width = 0.08;   ///< m, across
 };
 

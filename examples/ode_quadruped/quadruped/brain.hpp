@@ -1,0 +1,105 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// The adapter between the corridor and hurdle::Controller.
+#pragma once
+
+#include <hurdle/controller.hpp>
+#include <hurdle/novelty/confidence_gain.hpp>
+#include <hurdle/predict/newton.hpp>
+#include <hurdle/predict/nlms.hpp>
+#include <hurdle/predict/rls.hpp>
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "quadruped/gait.hpp"
+#include "quadruped/trial.hpp"
+
+namespace quadruped {
+
+/// Settings of the learner that the example chooses (the rest are the
+/// library's defaults).
+struct LearnerSettings {
+  int phases = 16;                ///< n_p (Bioloid: 16)
+  double stride_gain = 0.15;      ///< k_bl, rad of hip amplitude per unit of bl
+  /// Range normalisation: the running maximum of each sensor (the
+  /// dissertation's choice, range_max <= 0) or a fixed maximum (range_max > 0,
+  /// e.g. 900, Table 4.2's last row, which makes a 3 cm obstacle a 0.03-0.08
+  /// error, below the threshold).
+  double range_max = 0.0;
+  double threshold = 0.1;         ///< detection threshold th (Eq. 3.21), normalised units
+  int warmup_iterations = 30;     ///< phase iterations before detections count
+  bool nearer_only = true;        ///< only nearer-than-expected errors are detections
+  double reflex_cooldown = 2.0;   ///< s
+};
+
+/// Controller parameters for this robot.
+template <class Ctrl>
+typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerSettings& ls, int sensors,
+                                        double reflex_k) {
+  typename Ctrl::Params p;
+  p.shape = hurdle::GridShape{sensors, ls.phases, 8};
+  if (ls.range_max > 0) {
+    p.raw.range_scaling = hurdle::StrideDivider::RangeScaling::configured_max;
+    p.raw.range_max = hurdle::Vector::Constant(sensors, ls.range_max);
+  } else {
+    p.raw.range_scaling = hurdle::StrideDivider::RangeScaling::running_max;
+  }
+  p.detection.threshold = ls.threshold;
+  p.detection.warmup_iterations = ls.warmup_iterations;
+  p.detection.polarity = ls.nearer_only ? hurdle::Polarity::nearer : hurdle::Polarity::both;
+  p.cpg = cpg_params(gait);
+  p.reflex.leg = hurdle::kRightFore;
+  p.reflex.distance_factor = reflex_k;
+  p.reflex.hip_boost = gait.reflex_hip;
+  p.reflex.knee_boost = gait.reflex_knee;
+  p.reflex.cooldown = ls.reflex_cooldown;
+  p.reflex_trigger = hurdle::ReflexTrigger::distance;
+  p.stride_gain = ls.stride_gain;
+  return p;
+}
+
+/// Drives hurdle::Controller from the corridor's sensor frames.
+template <class Ctrl>
+class ControllerBrain {
+ public:
+  explicit ControllerBrain(const typename Ctrl::Params& p)
+      : c_(p),
+        features_(hurdle::Vector::Zero(p.shape.features)),
+        ranges_(hurdle::Vector::Zero(p.shape.sensors)),
+        q_(hurdle::Vector::Zero(8)) {}
+
+  void tick(const SensorFrame& s, double dt, std::array<double, 8>& q) {
+    for (hurdle::Index k = 0; k < features_.size(); ++k) features_(k) = s.features[k];
+    for (hurdle::Index k = 0; k < ranges_.size(); ++k) ranges_(k) = s.ranges[k];
+    hurdle::TickInput in;
+    in.dt = dt;
+    in.obstacle_distance =
+        std::isfinite(s.obstacle_distance) ? s.obstacle_distance : std::numeric_limits<double>::quiet_NaN();
+    in.stride_length = stride_;
+    last_ = c_.tick(features_, ranges_, in, q_);
+    if (last_.status != hurdle::TickStatus::ok) ++bad_status_;
+    for (int k = 0; k < 8; ++k) q[k] = q_(k);
+  }
+  double stride_phase() const { return c_.cpg().stride_phase(); }
+  bool in_swing(int leg) const { return c_.cpg().in_swing(leg); }
+  bool learning_signal(int delta) { return c_.learning_signal(delta); }
+  double bl() const { return c_.map().output(); }
+  bool reflex_active() const { return c_.reflex().active(); }
+  void set_stride_reference(double L) { stride_ = L; }
+
+  const Ctrl& controller() const { return c_; }
+  Ctrl& controller() { return c_; }
+  const hurdle::TickResult& last_tick() const { return last_; }
+  long bad_status() const { return bad_status_; }
+
+ private:
+  Ctrl c_;
+  hurdle::Vector features_, ranges_, q_;
+  hurdle::TickResult last_{};
+  double stride_ = 0.07;
+  long bad_status_ = 0;
+};
+
+}  // namespace quadruped
