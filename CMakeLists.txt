@@ -14,6 +14,9 @@ if(NOT TARGET Eigen3::Eigen)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 endif()
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
 add_library(hurdle INTERFACE)
 add_library(hurdle::hurdle ALIAS hurdle)
 target_include_directories(hurdle INTERFACE
@@ -23,8 +26,6 @@ target_compile_features(hurdle INTERFACE cxx_std_17)
 target_link_libraries(hurdle INTERFACE Eigen3::Eigen)
 
 # ---- install / export -------------------------------------------------------
-include(GNUInstallDirs)
-include(CMakePackageConfigHelpers)
 install(DIRECTORY include/hurdle DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS hurdle EXPORT hurdleTargets)
 install(EXPORT hurdleTargets NAMESPACE hurdle:: DESTINATION ${CMAKE_INSTALL_DATADIR}/hurdle/cmake)

@@ -19,7 +19,7 @@ function(hurdle_add_test_area source std)
     cmake_language(CALL hurdle_test_area_${area} ${target})
   endif()
   catch_discover_tests(${target}
-    TEST_PREFIX "${area}[c++${std}]: "
+    TEST_PREFIX "${area}.cxx${std}: "
     PROPERTIES LABELS "${area};cxx${std}")
 endfunction()
 
@@ -50,6 +50,8 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/self_contained/main.cpp CONTEN
 add_executable(hurdle_headers_self_contained ${self_contained_sources} ${CMAKE_CURRENT_BINARY_DIR}/self_contained/main.cpp)
 target_link_libraries(hurdle_headers_self_contained PRIVATE hurdle::hurdle hurdle_warnings)
 set_target_properties(hurdle_headers_self_contained PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+# Nothing here runs: compile without optimisation, it only checks includes.
+target_compile_options(hurdle_headers_self_contained PRIVATE -O0)
 add_test(NAME headers_self_contained COMMAND hurdle_headers_self_contained)
 set_tests_properties(headers_self_contained PROPERTIES LABELS "build")
 

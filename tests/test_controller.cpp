@@ -82,7 +82,7 @@ TEST_CASE("Controller composes only models of the concepts", "[controller][conce
   STATIC_REQUIRE(std::is_same_v<Controller<>::Cpg, HopfCpg>);
 }
 
-TEST_CASE("Tick rejects bad dt and sizes, counts bad samples, and keeps walking", "[controller][status]") {
+TEST_CASE("Tick rejects bad dt and sizes - counts bad samples - and keeps walking", "[controller][status]") {
   Controller<> c(loop_params());
   Vector f = Vector::Zero(8), r = Vector::Constant(10, 300.0), q = Vector::Zero(8);
   TickInput in;
@@ -120,7 +120,7 @@ TEST_CASE("Config errors name the controller's parameter", "[controller][config]
   }
 }
 
-TEST_CASE("Closed loop: signals stop for one start distance, and the learning holds at d +- L",
+TEST_CASE("Closed loop: signals stop for one start distance - and the learning holds at d +- L",
           "[controller][closed_loop]") {
   Controller<> c(loop_params());
   hurdle_test::KinematicRobot robot;
@@ -176,4 +176,28 @@ TEST_CASE("Closed loop: one controller learns three alternating start distances"
   // Patterns that share cells need more trials (the dissertation's Fig. 5.26).
   CHECK(run.signals_in(40, 60) == 0);
   CHECK(loop.failed_ticks() == 0);
+}
+
+TEST_CASE("The reflex can arm from the robot's own detections - without a distance", "[controller][reflex]") {
+  Controller<>::Params p = loop_params();
+  p.reflex_trigger = ReflexTrigger::detection;
+  Controller<> c(p);
+  hurdle_test::KinematicRobot robot;
+  Loop loop(c, robot);
+  loop.walk(40.0);
+  // The nearest two rays look 6.8 and 10.1 cm ahead of the paw, so a
+  // nearer-than-expected detection there arms the reflex with the obstacle
+  // within about 1.5 strides; it fires at the next lift-off, before the paw
+  // reaches the obstacle.
+  int fired = 0;
+  for (int t = 0; t < 5; ++t) {
+    const auto out = loop.trial(0.33);
+    fired += out.reflex_fired ? 1 : 0;
+    if (out.reflex_fired) {
+      CHECK(out.takeoff_gap > 0.0);
+      CHECK(out.takeoff_gap < 0.15);
+    }
+  }
+  CHECK(fired == 5);
+  CHECK(c.reflex().fired_count() == 5);
 }

@@ -339,7 +339,7 @@ TEST_CASE("coupling locks the touchdown lags to the gait's design from a scrambl
   }
 }
 
-TEST_CASE("the DESIGN's constant-angle coupling also meets duty, period and lag tolerances", "[cpg][hopf]") {
+TEST_CASE("the DESIGN's constant-angle coupling also meets duty - period and lag tolerances", "[cpg][hopf]") {
   // θ_ij constant: the walk and slow walk (Z4-symmetric ψ) and the trot lock
   // to the exact lags; duty and period are off by the coupling's push, < 1 %.
   for (const Gait g : {Gait::walk(), Gait::slow_walk(), Gait::trot()}) {
@@ -359,7 +359,7 @@ TEST_CASE("the DESIGN's constant-angle coupling also meets duty, period and lag 
   }
 }
 
-TEST_CASE("footfall order: lateral LF RH RF LH, diagonal LF LH RF RH", "[cpg][hopf]") {
+TEST_CASE("footfall order: lateral LF RH RF LH - diagonal LF LH RF RH", "[cpg][hopf]") {
   for (const auto seq : {hurdle::WalkSequence::kLateral, hurdle::WalkSequence::kDiagonal}) {
     HopfCpg::Params p = params_for(Gait::walk());
     p.sequence = seq;
@@ -674,7 +674,7 @@ TEST_CASE("reflex arms only inside k L", "[cpg][reflex]") {
   CHECK(r.armed());
 }
 
-TEST_CASE("reflex boosts exactly the next full swing of its leg, then cools down", "[cpg][reflex]") {
+TEST_CASE("reflex boosts exactly the next full swing of its leg - then cools down", "[cpg][reflex]") {
   StepOverReflex::Params p;
   p.hip_boost = 0.2;
   p.knee_boost = 0.4;
@@ -748,7 +748,7 @@ TEST_CASE("reflex boosts exactly the next full swing of its leg, then cools down
   }
 }
 
-TEST_CASE("reflex armed from the robot's detections, no distance known", "[cpg][reflex]") {
+TEST_CASE("reflex armed from the robot's detections - no distance known", "[cpg][reflex]") {
   StepOverReflex r(StepOverReflex::Params{});
   for (long t = 0; t < 20; ++t) (void)r.update(1e-3, std::nan(""), 0.1, synthetic_swing(t));
   CHECK_FALSE(r.armed());
@@ -759,7 +759,7 @@ TEST_CASE("reflex armed from the robot's detections, no distance known", "[cpg][
   CHECK(r.fired_count() == 1);
 }
 
-TEST_CASE("reflex on the CPG: one high swing of the right fore, then back to normal", "[cpg][reflex][hopf]") {
+TEST_CASE("reflex on the CPG: one high swing of the right fore - then back to normal", "[cpg][reflex][hopf]") {
   HopfCpg::Params cp = params_for(Gait::walk());
   HopfCpg cpg(cp);
   StepOverReflex::Params rp;

@@ -124,7 +124,7 @@ Lms::Params lms_rate(Scalar divisor) {
 
 }  // namespace
 
-TEST_CASE("Static fast LMS absorbs an obstacle spike; the confidence rate does not", "[detection][scenario][lms]") {
+TEST_CASE("Static fast LMS absorbs an obstacle spike - the confidence rate does not", "[detection][scenario][lms]") {
   const Outcome fast = run<Lms, ConstantRate, GaussianGain>(lms_rate(1.25), {});
   const Outcome adaptive = run<Lms, ConfidenceRate, GaussianGain>(lms_rate(1.25), {});
   report("LMS static eta (kappa 1.25)", fast);
@@ -137,7 +137,7 @@ TEST_CASE("Static fast LMS absorbs an obstacle spike; the confidence rate does n
   CHECK(adaptive.spike_detections == 6);
 }
 
-TEST_CASE("Static Newton with mu = 1 absorbs a spike too; with the confidence rate it does not",
+TEST_CASE("Static Newton with mu = 1 absorbs a spike too - with the confidence rate it does not",
           "[detection][scenario][newton]") {
   const Outcome fixed = run<Newton, ConstantRate, GaussianGain>({}, {});
   const Outcome adaptive = run<Newton, ConfidenceRate, GaussianGain>({}, {});
@@ -148,7 +148,7 @@ TEST_CASE("Static Newton with mu = 1 absorbs a spike too; with the confidence ra
   CHECK(adaptive.absorbed < 0.1);
 }
 
-TEST_CASE("After a gait change the confidence rate readapts within 12 strides, slow static LMS does not",
+TEST_CASE("After a gait change the confidence rate readapts within 12 strides - slow static LMS does not",
           "[detection][scenario][readapt]") {
   const Outcome adaptive = run<Lms, ConfidenceRate, GaussianGain>(lms_rate(1.25), {});
   const Outcome slow = run<Lms, ConstantRate, GaussianGain>(lms_rate(12.5), {});
@@ -182,7 +182,7 @@ TEST_CASE("After a gait change the confidence rate readapts within 12 strides, s
   for (const Outcome* o : {&nlms, &rls, &newton}) CHECK(o->absorbed < 0.1);
 }
 
-TEST_CASE("The Gaussian gain silences a gait change after one activation, the confidence gain lets several through",
+TEST_CASE("The Gaussian gain silences a gait change after one activation - the confidence gain lets several through",
           "[detection][scenario][gain]") {
   const Outcome gaussian = run<Lms, ConfidenceRate, GaussianGain>(lms_rate(1.25), {});
   const Outcome confidence = run<Lms, ConfidenceRate, ConfidenceGain>(lms_rate(1.25), {});

@@ -96,7 +96,7 @@ TEST_CASE("activation cells follow the held novelty with tau_act (3.24)", "[lear
   CHECK(m.activation()[1] == Approx(0.5 * (1 - std::exp(-0.5))).epsilon(1e-12));
 }
 
-TEST_CASE("STM rises with tau ~ 1 s and decays with tau ~ 3 s, as (3.26) predicts", "[learn][stm]") {
+TEST_CASE("STM rises with tau ~ 1 s and decays with tau ~ 3 s - as (3.26) predicts", "[learn][stm]") {
   StmMap m(GridShape{2, 1, 0}, instant_activation());
   REQUIRE(m.set_novelty(0, vec({1.0, 0.0})));
   // Rise: x_act = 1 from the first tick; while 1 - x_stm > 0.3, d > 30 and
@@ -144,7 +144,7 @@ TEST_CASE("a decayed memory comes to rest at memory_floor", "[learn][stm]") {
   CHECK(tail.memory()[0] == Approx(1e-9 * std::exp(-0.5 / 2.0)).epsilon(0.01));
 }
 
-TEST_CASE("stm_time_scale stretches tau_stm; rise and decay constants can be set apart", "[learn][stm]") {
+TEST_CASE("stm_time_scale stretches tau_stm - rise and decay constants can be set apart", "[learn][stm]") {
   StmMap::Params p = instant_activation();
   p.stm_time_scale = 2.0;
   p.stm_tau_decay = 6.0;
@@ -293,7 +293,7 @@ TEST_CASE("delta = -1 from zero weights gives a negative bl (a shorter stride)",
   CHECK(m.memory()[0] == 0.6);
 }
 
-TEST_CASE("the cool-down ignores a repeated signal; delta not +-1 is ignored", "[learn][cooldown]") {
+TEST_CASE("the cool-down ignores a repeated signal - delta not +-1 is ignored", "[learn][cooldown]") {
   StmMap::Params p;
   p.cooldown = 0.5;
   StmMap m(GridShape{2, 1, 0}, p);
@@ -382,7 +382,7 @@ struct CompleteFake : MissingMemory {
 };
 }  // namespace
 
-TEST_CASE("StmMap models LearningMap; look-alikes missing a member do not", "[learn][concept]") {
+TEST_CASE("StmMap models LearningMap - look-alikes missing a member do not", "[learn][concept]") {
   static_assert(hurdle::is_learning_map_v<StmMap>);
   static_assert(hurdle::is_learning_map_v<CompleteFake>);
   static_assert(!hurdle::is_learning_map_v<MissingMemory>);
@@ -431,7 +431,7 @@ TEST_CASE("ConfigError names the parameter and its bound", "[learn]") {
   CHECK(config_message(zero_cooldown).empty());
 }
 
-TEST_CASE("set_novelty, integrate and learn never allocate", "[learn]") {
+TEST_CASE("set_novelty - integrate and learn never allocate", "[learn]") {
   StmMap::Params p;
   p.cooldown = 0.05;
   StmMap m(GridShape{5, 40, 0}, p);

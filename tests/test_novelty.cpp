@@ -40,7 +40,7 @@ TEST_CASE("Gain update g += F g alpha is applied from the gains before it (Eq. 3
   CHECK(gain.gains()(2) == Approx(0.25).epsilon(1e-15));
 }
 
-TEST_CASE("Gains stay in ]0, gf_max] under any error sequence", "[novelty]") {
+TEST_CASE("Gains stay in )0 - gf_max) under any error sequence", "[novelty]") {
   GaussianGain::Params gp;
   gp.bounds.rate = 1.9;
   GaussianGain gaussian(GridShape{4, 2, 0}, gp);
@@ -78,7 +78,7 @@ TEST_CASE("Confidence gain uses F = beta - 1/2", "[novelty][confidence]") {
   CHECK(gain.gains()(1) == Approx(0.7).epsilon(1e-15));
 }
 
-TEST_CASE("Detections: |g d| above th passes with its sign; nearer surfaces are negative", "[novelty][detection]") {
+TEST_CASE("Detections: |g d| above th passes with its sign - nearer surfaces are negative", "[novelty][detection]") {
   // Bias-only model that has learned y = 0.5 exactly, so d = y - 0.5.
   using Stage = DetectionStage<Lms, ConstantRate, GaussianGain>;
   Stage::Params params;

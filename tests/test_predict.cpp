@@ -147,7 +147,7 @@ TEST_CASE("The incremental inverse Hessian matches a direct inverse", "[predict]
   CHECK((incremental - direct).cwiseAbs().maxCoeff() < 1e-9 * direct.cwiseAbs().maxCoeff());
 }
 
-TEST_CASE("10^6 inverse-Hessian updates at forgetting 0.999 stay finite, symmetric and bounded",
+TEST_CASE("10^6 inverse-Hessian updates at forgetting 0.999 stay finite - symmetric and bounded",
           "[predict][newton][rls][long]") {
   const GridShape shape{1, 1, 8};
   Newton::Params np;
@@ -243,7 +243,7 @@ TEST_CASE("Confidence converges to alpha2 / (1 - alpha1 (1 - e)^2) for a constan
   CHECK(mu(0) == Approx(0.4 * (1.0 - 0.2 / 0.352)).epsilon(1e-9));
 }
 
-TEST_CASE("Confidence starts at 0, so the first rate is eta, and one spike barely moves e", "[predict][rate]") {
+TEST_CASE("Confidence starts at 0 - so the first rate is eta - and one spike barely moves e", "[predict][rate]") {
   const GridShape shape{1, 1, 1};
   ConfidenceRate rate(shape, ConfidenceRate::Params{});
   Vector d = Vector::Constant(1, 0.01), mu(1);

@@ -53,7 +53,7 @@ std::string config_message(const GridShape& shape, const StrideDivider::Params& 
 
 }  // namespace
 
-TEST_CASE("averages of a phase's ticks, configured maximum and feature offset/scale", "[raw]") {
+TEST_CASE("averages of a phase's ticks - configured maximum and feature offset/scale", "[raw]") {
   // n_s = 2, n_p = 4, n_f = 2; bins are [0, .25), [.25, .5), [.5, .75), [.75, 1).
   StrideDivider::Params p;
   p.range_scaling = StrideDivider::RangeScaling::configured_max;
@@ -96,7 +96,7 @@ TEST_CASE("averages of a phase's ticks, configured maximum and feature offset/sc
   CHECK(d.ranges()[1] == 1.0);
 }
 
-TEST_CASE("running maximum is the largest raw per-tick reading, floored above 0", "[raw]") {
+TEST_CASE("running maximum is the largest raw per-tick reading - floored above 0", "[raw]") {
   StrideDivider::Params p;  // running_max by default
   p.range_floor = 0.5;
   StrideDivider d(GridShape{3, 2, 0}, p);
@@ -158,7 +158,7 @@ TEST_CASE("a skipped phase emits nothing and does not leak into the next average
   CHECK(d.discarded_phases() == 3);  // partial start, interrupted 0, jumped-into 2
 }
 
-TEST_CASE("going backwards is a jump; moving inside a bin is not", "[raw]") {
+TEST_CASE("going backwards is a jump - moving inside a bin is not", "[raw]") {
   StrideDivider d(GridShape{1, 4, 1}, StrideDivider::Params{});
   CHECK_FALSE(d.add(0.9, vec({0}), vec({1})));
   CHECK_FALSE(d.add(0.30, vec({1}), vec({1})));  // 3 -> 1: jump
@@ -205,7 +205,7 @@ TEST_CASE("one phase per stride: the stride boundary is the phase wrapping", "[r
   CHECK(d.features()[0] == Approx(3.0));  // (1 + 2 + 9 + 0) / 4
 }
 
-TEST_CASE("phase values outside [0, 1) are wrapped, and just below 1 stays in the last bin", "[raw]") {
+TEST_CASE("phase values outside (0 - 1) are wrapped - and just below 1 stays in the last bin", "[raw]") {
   StrideDivider d(GridShape{1, 4, 1}, StrideDivider::Params{});
   CHECK_FALSE(d.add(1.1, vec({0}), vec({1})));  // 0.1 -> bin 0
   CHECK(d.current_bin() == 0);
@@ -215,7 +215,7 @@ TEST_CASE("phase values outside [0, 1) are wrapped, and just below 1 stays in th
   CHECK(d.current_bin() == 3);
 }
 
-TEST_CASE("non-finite or wrongly sized samples are rejected, counted and kept out of the averages", "[raw]") {
+TEST_CASE("non-finite or wrongly sized samples are rejected - counted and kept out of the averages", "[raw]") {
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   const Scalar inf = std::numeric_limits<Scalar>::infinity();
   StrideDivider d(GridShape{2, 2, 1}, StrideDivider::Params{});
