@@ -164,6 +164,11 @@ class HopfCpg {
     // The floor bounds the sub-steps of a tick: ceil(dt / max_substep) <= 10^6 for dt <= 1 s.
     detail::require(p_.max_substep >= 1e-6 && p_.max_substep <= p_.period / 20, where, "max_substep",
                     "in [1e-6, period/20] s", p_.max_substep);
+    // Near the limit cycle the radial dynamics decay at rate 2 alpha; explicit
+    // RK4 diverges for a step beyond ~2.8 / (2 alpha) (the fuzzer found
+    // alpha = 1e6: NaN oscillators after one tick). 0.5 keeps a wide margin.
+    detail::require(p_.alpha * p_.max_substep <= 0.5, where, "alpha * max_substep", "<= 0.5 (RK4 stability)",
+                    p_.alpha * p_.max_substep);
     detail::require(p_.amplitude_time_constant > 0 && std::isfinite(p_.amplitude_time_constant), where,
                     "amplitude_time_constant", "> 0 s", p_.amplitude_time_constant);
     detail::require(p_.gait_time_constant > 0 && std::isfinite(p_.gait_time_constant), where, "gait_time_constant",

@@ -627,6 +627,10 @@ StateResult save_state(const Controller<P, R, G, M, C>& controller, std::ostream
 /// rules: finite reals, whole non-negative counts, indices in range). Only
 /// if all of it passes is the copy moved into `controller`; on any error
 /// the controller is unchanged and the result says what was wrong.
+/// The CRC catches accidental damage (every single-bit error, every burst up
+/// to 32 bits); it is not a signature. A file edited on purpose and re-sealed
+/// loads if it obeys the value rules, and the sizes of learned values (a
+/// weight of 1e300, say) are not bounded, so load state only from files you trust.
 template <class P, class R, class G, class M, class C>
 StateResult load_state_bytes(Controller<P, R, G, M, C>& controller, const std::string& bytes) {
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
