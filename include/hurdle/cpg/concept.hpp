@@ -36,18 +36,6 @@ inline constexpr Index kLegCount = 4;
 ///                               one leg (the step-over reflex), rad
 ///   c.visit_state(v)            calls v("name", member) for its state
 /// Models: HopfCpg.
-namespace detail {
-/// Eigen::Ref's copy constructor is not noexcept, so noexcept(c.joint_targets(q))
-/// is false for every model that takes q by value as the contract says. This
-/// checks the member's own exception specification, through a pointer of the
-/// contract's signature, and falls back to the call expression for other forms.
-template <class C, class = void>
-struct joint_targets_declared_noexcept : std::false_type {};
-template <class C>
-struct joint_targets_declared_noexcept<
-    C, std::void_t<decltype(static_cast<void (C::*)(VectorView) const noexcept>(&C::joint_targets))>>
-    : std::true_type {};
-}  // namespace detail
 
 template <class C, class = void>
 struct is_pattern_generator : std::false_type {};
@@ -60,10 +48,12 @@ struct is_pattern_generator<
                    decltype(std::declval<const C&>().joint_targets(std::declval<VectorView>())),
                    decltype(std::declval<C&>().set_stride_modulation(Scalar{})),
                    decltype(std::declval<C&>().set_leg_boost(Index{}, Scalar{}, Scalar{})),
-                   decltype(std::declval<C&>().visit_state(std::declval<detail::NullStateVisitor&>()))>>
-    : std::bool_constant<noexcept(std::declval<C&>().step(Scalar{})) &&
-                         (detail::joint_targets_declared_noexcept<C>::value ||
-                          noexcept(std::declval<const C&>().joint_targets(std::declval<VectorView>()))) &&
+                   decltype(std::declval<C&>().visit_state(std::declval<detail::NullStateVisitor&>())),
+                   decltype(&C::step), decltype(&C::joint_targets)>>
+    // noexcept is read off the members' declarations: noexcept(call) would
+    // also count the copy of the Eigen::Ref argument, which is not noexcept.
+    : std::bool_constant<detail::is_noexcept_member_v<decltype(&C::step)> &&
+                         detail::is_noexcept_member_v<decltype(&C::joint_targets)> &&
                          std::is_convertible_v<decltype(std::declval<const C&>().stride_phase()), Scalar> &&
                          std::is_convertible_v<decltype(std::declval<const C&>().in_swing(Index{})), bool>> {};
 
