@@ -404,6 +404,32 @@ TEST_CASE("a file from another configuration or a damaged record is refused by n
     reseal(bytes);
     expect_refused(target, bytes, StateStatus::invalid_value, "lms.weights");
   }
+  SECTION("an absurd count or index, even with a valid checksum") {
+    C target(small_params<C>());
+    auto with_real = [&](const char* name, Scalar v) {
+      std::string bytes = file;
+      std::uint64_t bits = 0;
+      std::memcpy(&bits, &v, sizeof bits);
+      set_u64(bytes, value_offset(bytes, name), bits);
+      reseal(bytes);
+      return bytes;
+    };
+    expect_refused(target, with_real("rate.iterations", 2.7e241), StateStatus::invalid_value, "rate.iterations");
+    expect_refused(target, with_real("lms.calibrated", -1.0), StateStatus::invalid_value, "lms.calibrated");
+    expect_refused(target, with_real("detection.iterations", 2.5), StateStatus::invalid_value, "whole number");
+    std::string bytes = file;
+    set_u64(bytes, value_offset(bytes, "raw.bin"), 8);  // n_p = 8
+    reseal(bytes);
+    expect_refused(target, bytes, StateStatus::invalid_value, "raw.bin");
+    bytes = file;
+    set_u64(bytes, value_offset(bytes, "controller.ticks"), static_cast<std::uint64_t>(-5));
+    reseal(bytes);
+    expect_refused(target, bytes, StateStatus::invalid_value, "below 0");
+    bytes = file;
+    set_u64(bytes, value_offset(bytes, "reflex.state"), 3);
+    reseal(bytes);
+    expect_refused(target, bytes, StateStatus::invalid_value, "reflex state");
+  }
   SECTION("a bool that is neither 0 nor 1") {
     C target(small_params<C>());
     std::string bytes = file;

@@ -15,11 +15,13 @@
 //   file:   a valid state file edited by the input (byte edits, truncation,
 //           optionally a re-computed CRC so the edits reach the record parser)
 //           and loaded. A refused file must leave the controller unchanged; an
-//           accepted one must be finite and save back to the same bytes.
+//           accepted one must be finite, save back to the same bytes and keep
+//           ticking without undefined behaviour.
 // Any violated check calls __builtin_trap(), which libFuzzer reports as a crash.
 #include <hurdle/hurdle.hpp>
 #include <hurdle/io/state_file.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -229,9 +231,14 @@ void run_stream(Bytes& b) {
   Vector q = Vector::Zero(8);
   Vector wrong = Vector::Zero(shape.features + 1);
   hurdle::TickInput in;
+  in.dt = 0.01;  // 100 Hz until the input says otherwise: a stride every ~6 op bytes
   Index counted[5] = {0, 0, 0, 0, 0};
   long ticks = 0;
-  while (!b.empty() && ticks < 200000) {
+  // Work budget, so that one input stays well under libFuzzer's timeout: a
+  // tick costs ceil(dt / max_substep) RK4 sub-steps (10^6 with dt = 1 s and
+  // the smallest max_substep, 1e-6 s).
+  double substeps = 0;
+  while (!b.empty() && ticks < 200000 && substeps < 1e5) {
     const std::uint8_t op = b.u8();
     const int repeat = 1 + (op >> 4);  // the same sample for up to 16 ticks: strides go by quickly
     // Sample: a stride-shaped signal with fuzzed offsets, or raw fuzz values.
@@ -268,6 +275,7 @@ void run_stream(Bytes& b) {
         break;
     }
     for (int r = 0; r < repeat; ++r, ++ticks) {
+      if (std::isfinite(in.dt) && in.dt > 0) substeps += std::ceil(std::min(in.dt, 1.0) / params.cpg.max_substep);
       const bool wrong_size = (op & 0x0F) == 12 && r == 0 && (op >> 4) == 15;
       const hurdle::TickResult res = wrong_size ? c.tick(wrong, y, in, q) : c.tick(x, y, in, q);
       const int s = static_cast<int>(res.status);
@@ -368,11 +376,15 @@ void file_mode(Bytes& b) {
   if (r.ok()) {
     require_finite(c, "loaded state");
     if (hurdle::state_bytes(c) != file) fail("an accepted file does not save back to itself");
-    // And it keeps running.
+    // And it keeps running without undefined behaviour. Finite set-points are
+    // required only of a file whose checksum was not forged: the loader checks
+    // structure, finiteness, counts and indices, not the size of learned
+    // values, so a deliberately edited and re-sealed file holding, say, an
+    // amplitude of 1e300 may legitimately drive the set-points to infinity.
     Vector x = Vector::Constant(1, 0.1), y = Vector::Constant(2, 20.0), q = Vector::Zero(8);
     hurdle::TickInput in;
     for (int n = 0; n < 200; ++n) (void)c.tick(x, y, in, q);
-    if (!q.allFinite()) fail("non-finite set-point after a load");
+    if (!(flags & 4) && !q.allFinite()) fail("non-finite set-point after loading an intact file");
   } else {
     if (r.message.empty()) fail("a refusal without a message");
     if (hurdle::state_bytes(c) != before) fail("a refused file changed the controller");
