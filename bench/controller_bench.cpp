@@ -93,6 +93,9 @@ void tick_mean(benchmark::State& state, GridShape shape) {
 
 /// Every tick timed and its allocations counted; ticks that completed a
 /// phase (and so ran the detection stage) are kept apart from the others.
+/// These times are wall-clock (TSC): on a shared machine a tick that was
+/// preempted counts its wait, so the means and maxima carry other processes'
+/// slices; the medians (p50) are hardly affected.
 template <class Ctl>
 void tick_split(benchmark::State& state, GridShape shape) {
   TickFixture<Ctl> fx(shape);
@@ -112,9 +115,11 @@ void tick_split(benchmark::State& state, GridShape shape) {
   state.counters["allocs"] = static_cast<double>(allocations);
   state.counters["phase_ticks"] = static_cast<double>(with_phase.n);
   state.counters["phase_mean_ns"] = with_phase.mean();
+  state.counters["phase_p50_ns"] = with_phase.quantile(0.5);
   state.counters["phase_p99_ns"] = with_phase.quantile(0.99);
   state.counters["phase_max_ns"] = with_phase.max_ns;
   state.counters["plain_mean_ns"] = without_phase.mean();
+  state.counters["plain_p50_ns"] = without_phase.quantile(0.5);
   state.counters["plain_p99_ns"] = without_phase.quantile(0.99);
   state.counters["plain_p999_ns"] = without_phase.quantile(0.999);
   state.counters["plain_max_ns"] = without_phase.max_ns;

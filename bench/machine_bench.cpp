@@ -40,6 +40,7 @@ __attribute__((target("avx512f,fma"))) double fma_avx512(int reps) {
   asm("" : "+v"(b), "+v"(c));  // opaque: no constant folding of the chains
   for (int r = 0; r < reps; ++r) {
     asm volatile("" : "+v"(b));  // keeps the call from being hoisted out of the timed loop
+#pragma GCC unroll 16  // -O2 does not unroll: acc[] would live in memory
     for (int i = 0; i < kChains; ++i) acc[i] = _mm512_fmadd_pd(acc[i], b, c);
   }
   __m512d s = acc[0];
@@ -55,6 +56,7 @@ __attribute__((target("avx2,fma"))) double fma_avx2(int reps) {
   asm("" : "+x"(b), "+x"(c));
   for (int r = 0; r < reps; ++r) {
     asm volatile("" : "+x"(b));
+#pragma GCC unroll 16
     for (int i = 0; i < kChains256; ++i) acc[i] = _mm256_fmadd_pd(acc[i], b, c);
   }
   __m256d s = acc[0];
@@ -76,6 +78,7 @@ double mul_add_sse2(int reps) {
   asm("" : "+x"(b), "+x"(c));
   for (int r = 0; r < reps; ++r) {
     asm volatile("" : "+x"(b));
+#pragma GCC unroll 16
     for (int i = 0; i < kChainsSse; ++i) {
       m[i] = _mm_mul_pd(m[i], b);
       a[i] = _mm_add_pd(a[i], c);

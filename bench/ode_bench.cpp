@@ -21,8 +21,12 @@ namespace {
 using quadruped::Corridor;
 
 /// Corridor::tick is one simulated step: sense, brain tick, set targets,
-/// dWorldQuickStep with collisions. The brain's share comes from the two
-/// benchmarks' difference and from the corridor's own per-part clocks.
+/// dWorldQuickStep with collisions. Without the learner the brain is the
+/// example's CpgBrain (HopfCpg and the distance reflex); with it, the whole
+/// hurdle::Controller. The brain's share comes from the corridor's own clocks
+/// around the brain tick and the physics (brain_ns, physics_ns; wall time);
+/// the difference of the two benchmarks is below the run-to-run noise of a
+/// shared machine.
 template <class Brain>
 void walk_step(benchmark::State& state, Brain& brain) {
   quadruped::World world(quadruped::WorldParams{}, quadruped::RobotParams{}, quadruped::RangeParams{}, 1);
@@ -52,7 +56,7 @@ void ode_with_controller(benchmark::State& state) {
   walk_step(state, brain);
 }
 
-BENCHMARK(ode_cpg_only)->Name("ode/bioloid/physics_only")->Unit(benchmark::kMicrosecond);
+BENCHMARK(ode_cpg_only)->Name("ode/bioloid/without_learner")->Unit(benchmark::kMicrosecond);
 BENCHMARK(ode_with_controller<hurdle::Controller<>>)
     ->Name("ode/bioloid/with_controller")
     ->Unit(benchmark::kMicrosecond);

@@ -3,9 +3,10 @@
 """Tables from hurdle_bench's JSON output: per-phase update vs the naive baseline,
 fraction of the core's peak, Newton vs LMS, controller ticks, and -O2 vs -O3.
 
-  hurdle_bench --benchmark_repetitions=3 --benchmark_format=json > o3.json
-  bench/ratios.py o3.json                 # one build
-  bench/ratios.py --o2 o2.json o3.json    # and the -O2 / -O3 comparison
+  hurdle_bench --benchmark_repetitions=3 --benchmark_out=o3.json --benchmark_out_format=json
+  bench/ratios.py o3.json                       # one build
+  bench/ratios.py o3a.json o3b.json             # several runs of one build, pooled
+  bench/ratios.py o3.json --o2 o2.json          # and the -O2 / -O3 comparison
 
 Times are CPU times (the machine is shared, CPU time excludes other
 processes' slices); with repetitions the median of the repetitions is used,
@@ -18,15 +19,19 @@ import sys
 from collections import defaultdict
 
 
-def load(path):
-    with open(path) as f:
-        doc = json.load(f)
+def load(paths):
+    """Repetitions of every file are pooled (several runs of one build)."""
     runs = defaultdict(list)
-    for b in doc["benchmarks"]:
-        if b.get("run_type") == "aggregate" or b.get("error_occurred"):
-            continue
-        runs[b.get("run_name", b["name"])].append(b)
-    return doc.get("context", {}), runs
+    context = {}
+    for path in paths:
+        with open(path) as f:
+            doc = json.load(f)
+        context = context or doc.get("context", {})
+        for b in doc["benchmarks"]:
+            if b.get("run_type") == "aggregate" or b.get("error_occurred"):
+                continue
+            runs[b.get("run_name", b["name"])].append(b)
+    return context, runs
 
 
 def ns(b):
@@ -38,12 +43,15 @@ def med(runs, name, key=None):
     rs = runs.get(name)
     if not rs:
         return None
-    return statistics.median(ns(r) if key is None else r[key] for r in rs)
+    vals = [ns(r) if key is None else r.get(key) for r in rs]
+    vals = [v for v in vals if v is not None]
+    return statistics.median(vals) if vals else None
 
 
 def worst(runs, name, key):
     rs = runs.get(name)
-    return max(r[key] for r in rs) if rs else None
+    vals = [r[key] for r in rs or [] if key in r]
+    return max(vals) if vals else None
 
 
 def peaks(runs):
@@ -96,8 +104,8 @@ def newton_vs_lms(runs):
 
 
 def tick_table(runs):
-    print("| controller | size | mean ns (plain loop) | mean ns, no phase | p99.9 | max | mean ns, phase completed | "
-          "p99 | max | allocations in timed loop |")
+    print("| controller | size | mean ns (CPU, plain loop) | no phase: p50 ns | p99.9 | max | "
+          "phase completed: p50 ns | p99 | max | allocations in timed loop |")
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for n in sorted(runs):
         if not (n.startswith("tick/") and n.endswith("/mean")):
@@ -105,9 +113,9 @@ def tick_table(runs):
         _, ctl, size, _ = n.split("/")
         s = n.replace("/mean", "/split")
         allocs = sum(r["allocs"] for r in runs.get(s, [])) if s in runs else None
-        print(f"| {ctl} | {size} | {fmt(med(runs, n))} | {fmt(med(runs, s, 'plain_mean_ns'))} | "
+        print(f"| {ctl} | {size} | {fmt(med(runs, n))} | {fmt(med(runs, s, 'plain_p50_ns'))} | "
               f"{fmt(worst(runs, s, 'plain_p999_ns'))} | {fmt(worst(runs, s, 'plain_max_ns'))} | "
-              f"{fmt(med(runs, s, 'phase_mean_ns'))} | {fmt(worst(runs, s, 'phase_p99_ns'))} | "
+              f"{fmt(med(runs, s, 'phase_p50_ns'))} | {fmt(worst(runs, s, 'phase_p99_ns'))} | "
               f"{fmt(worst(runs, s, 'phase_max_ns'))} | {fmt(allocs)} |")
 
 
@@ -115,16 +123,12 @@ def ode_table(runs):
     names = sorted(n for n in runs if n.startswith("ode/"))
     if not names:
         return
-    print("| ODE step | ns per 1 ms step |")
-    print("|---|---:|")
+    print("| ODE step (sense + brain + physics) | ns per 1 ms step (CPU) | brain ns | physics ns | brain share |")
+    print("|---|---:|---:|---:|---:|")
     for n in names:
-        print(f"| {n} | {fmt(med(runs, n))} |")
-    with_ = [n for n in names if n.endswith("/with_controller")]
-    for w in with_:
-        wo = w.replace("/with_controller", "/physics_only")
-        if wo in runs:
-            a, b = med(runs, w), med(runs, wo)
-            print(f"\nlearner + CPG share of a simulated step ({w.split('/')[1]}): {100 * (a - b) / a:.1f} %")
+        share = med(runs, n, "brain_share")
+        print(f"| {n} | {fmt(med(runs, n))} | {fmt(med(runs, n, 'brain_ns'))} | {fmt(med(runs, n, 'physics_ns'))} | "
+              f"{fmt(100 * share if share is not None else None, 1)} % |")
 
 
 def compare_builds(o2, o3):
@@ -140,8 +144,8 @@ def compare_builds(o2, o3):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("json", help="hurdle_bench --benchmark_format=json output")
-    ap.add_argument("--o2", help="a second run (e.g. the -O2 build) compared against the first")
+    ap.add_argument("json", nargs="+", help="hurdle_bench --benchmark_format=json output(s) of one build")
+    ap.add_argument("--o2", nargs="+", help="output(s) of a second build (e.g. -O2) compared against the first")
     args = ap.parse_args()
     ctx, runs = load(args.json)
     print(f"build: {ctx.get('hurdle.build', '?')}; Eigen SIMD: {ctx.get('hurdle.eigen_simd', '?')}; "
