@@ -15,7 +15,14 @@ namespace hurdle {
 /// epsilon(n) = exp(-0.1 exp(-(n / 5 - 10))). About 0 for n < 30, 0.905 at
 /// n = 50, tending to 1.
 /// @param n iterations (strides) so far, >= 0
-inline Scalar experience(Scalar n) noexcept { return std::exp(-0.1 * std::exp(-(n / 5.0 - 10.0))); }
+inline Scalar experience(Scalar n) noexcept {
+  // The formula rounds to exactly 1 from n = 226 on (checked for every
+  // integer n from 400 to 1e5 and sampled to 1e8; it decreases in n); past
+  // n ~ 3590 its inner exp underflows and libm takes a slow path: 17 ns a
+  // call instead of 3 (bench/README.md).
+  if (n >= 400.0) return 1.0;
+  return std::exp(-0.1 * std::exp(-(n / 5.0 - 10.0)));
+}
 
 /// mu = scale * eta for every cell, every iteration. Models hurdle::RateSchedule.
 class ConstantRate {
