@@ -8,7 +8,8 @@ add_library(hurdle_quadruped_sim STATIC
   robot.cpp
   world.cpp
   sensors.cpp
-  scenario.cpp)
+  scenario.cpp
+  scenarios_ch5.cpp)
 target_include_directories(hurdle_quadruped_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hurdle_quadruped_sim PUBLIC hurdle::hurdle PkgConfig::ODE PRIVATE hurdle_warnings)
 target_compile_features(hurdle_quadruped_sim PUBLIC cxx_std_17)

@@ -15,16 +15,17 @@ int main(int argc, char** argv) {
   for (const auto& n : quadruped::scenario_names()) names += (names.empty() ? "" : ", ") + n;
   app.add_option("scenario", o.scenario, "scenario to run: " + names)->capture_default_str();
   app.add_option("--trials", o.trials, "number of trials")->capture_default_str();
-  std::string distance = "5.5L";
+  std::string distance = "4.6L";
   app.add_option("--distance", distance,
                  "start distance from the fore-right paw to the obstacle: metres (e.g. 0.4) or measured stride "
-                 "lengths with a trailing L (e.g. 5.5L)")
+                 "lengths L with a trailing L (e.g. 4.6L; L is measured in the warm-up)")
       ->capture_default_str();
   app.add_option("--seed", o.seed, "seed of the range-sensor noise")->capture_default_str();
   app.add_option("--predictor", o.predictor, "forward model: lms, newton, nlms or rls")->capture_default_str();
   app.add_option("--gain", o.gain, "novelty gain rule: gaussian or confidence")->capture_default_str();
   app.add_option("--dt", o.world.dt, "physics and controller step, s")->capture_default_str();
   app.add_option("--strides", o.strides, "walk: strides to measure")->capture_default_str();
+  app.add_option("--aps", o.aps, "learn-many: evenly spaced start positions in [d + L, d + 2L)")->capture_default_str();
   app.add_option("--period", o.gait.period, "stride period T, s")->capture_default_str();
   app.add_option("--hip-amplitude", o.gait.hip_amplitude, "CPG hip-swing amplitude, rad")->capture_default_str();
   app.add_option("--knee-amplitude", o.gait.knee_amplitude, "CPG knee flexion in swing, rad")->capture_default_str();

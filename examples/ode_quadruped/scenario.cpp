@@ -2,6 +2,7 @@
 /// @file
 /// The scenarios: walk (straight-line check) and learn-fixed (issue 4).
 #include "quadruped/scenario.hpp"
+#include "quadruped/scenarios_ch5.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -136,13 +137,39 @@ struct LearnLog : CorridorObserver {
     for (int i = 0; i < ns; ++i) detections << ",y" << i;
     for (int i = 0; i < ns; ++i) detections << ",d" << i;
     for (int i = 0; i < ns; ++i) detections << ",o" << i;
+    // Confidence beta, rate mu and gain g of the phase's cells (issue 5's plots).
+    for (int i = 0; i < ns; ++i) detections << ",b" << i;
+    for (int i = 0; i < ns; ++i) detections << ",mu" << i;
+    for (int i = 0; i < ns; ++i) detections << ",g" << i;
     detections << '\n';
     bl << "time,trial,phase,bl,stride_modulation,obstacle_distance,reflex\n";
     poses << "time,trial,torso_x,torso_y,torso_z,yaw,pitch,roll,obstacle_near_x,obstacle_active";
     for (int leg = 0; leg < kLegs; ++leg) {
       poses << ",paw" << leg << "_x,paw" << leg << "_z,hip" << leg << ",knee" << leg << ",touch" << leg;
     }
+    // Side-view skeleton for plot/replay.py: torso ends, hip and knee joints, ray hits.
+    poses << ",torso_front_x,torso_front_z,torso_back_x,torso_back_z";
+    for (int leg = 0; leg < kLegs; ++leg) {
+      poses << ",hipj" << leg << "_x,hipj" << leg << "_z,kneej" << leg << "_x,kneej" << leg << "_z";
+    }
+    poses << ",sensor_x,sensor_z";
+    for (int i = 0; i < ns; ++i) poses << ",ray" << i << "_x,ray" << i << "_z";
     poses << '\n';
+    map.open(dir + "/map.csv");
+    weights.open(dir + "/weights.csv");
+    map << "time,trial,phase,bl";
+    for (int c = 0; c < ns * brain.controller().shape().phases; ++c) map << ",a" << c;
+    for (int c = 0; c < ns * brain.controller().shape().phases; ++c) map << ",s" << c;
+    map << '\n';
+    map.precision(4);
+    weights << "time,trial,signal,applied";
+    for (int c = 0; c < ns * brain.controller().shape().phases; ++c) weights << ",w" << c;
+    weights << '\n';
+    std::ofstream meta(dir + "/world.csv");
+    meta << "key,value\nsensors," << ns << "\nphases," << brain.controller().shape().phases
+         << "\nobstacle_height," << w.params().obstacle_height << "\nobstacle_depth," << w.params().obstacle_depth
+         << "\ntorso_height," << w.robot().params().torso_height << "\npaw_radius," << w.robot().params().paw_radius
+         << "\ndt," << w.params().dt << '\n';
     strides << "time,trial,length,reflex\n";
     trials << "trial,distance,learning_signals,signal,sensor,applied,collisions,reflexes,reflex_start_distance,"
               "cleared,duration,mean_stride,bl_min,bl_max,heading_reset_deg\n";
@@ -159,6 +186,9 @@ struct LearnLog : CorridorObserver {
       for (int i = 0; i < ns; ++i) detections << ',' << c.raw().ranges()(i);
       for (int i = 0; i < ns; ++i) detections << ',' << det.errors()(c.shape().cell(i, j));
       for (int i = 0; i < ns; ++i) detections << ',' << det.detections()(c.shape().cell(i, j));
+      for (int i = 0; i < ns; ++i) detections << ',' << det.confidence()(c.shape().cell(i, j));
+      for (int i = 0; i < ns; ++i) detections << ',' << det.rates()(c.shape().cell(i, j));
+      for (int i = 0; i < ns; ++i) detections << ',' << det.gains()(c.shape().cell(i, j));
       detections << '\n';
     }
     if (++tick_count % 10 == 0) {
@@ -181,7 +211,33 @@ struct LearnLog : CorridorObserver {
         poses << ',' << paw[0] << ',' << paw[2] << ',' << rb.hip_angle(leg) << ',' << rb.knee_flexion(leg) << ','
               << code;
       }
+      const RobotParams& rp = rb.params();
+      dVector3 v;
+      for (double sx : {0.5, -0.5}) {
+        dBodyGetRelPointPos(rb.torso(), sx * rp.torso_length, 0, 0, v);
+        poses << ',' << v[0] << ',' << v[2];
+      }
+      for (int leg = 0; leg < kLegs; ++leg) {
+        dBodyGetRelPointPos(rb.torso(), is_fore(leg) ? rp.hip_dx : -rp.hip_dx, 0, 0, v);
+        poses << ',' << v[0] << ',' << v[2];
+        dBodyGetRelPointPos(rb.shank(leg), 0, 0, 0.5 * rp.shank_length, v);
+        poses << ',' << v[0] << ',' << v[2];
+      }
+      const RangeScanner& rs = world.range();
+      poses << ',' << rs.origin()[0] << ',' << rs.origin()[2];
+      for (int i = 0; i < ns; ++i) {
+        const double a = (rs.params().first_angle_deg + rs.params().step_deg * i) * M_PI / 180.0;
+        dBodyVectorToWorld(rb.torso(), std::sin(a), 0.0, -std::cos(a), v);
+        poses << ',' << rs.origin()[0] + rs.distance()[i] * v[0] << ',' << rs.origin()[2] + rs.distance()[i] * v[2];
+      }
       poses << '\n';
+    }
+    if (tick_count % 50 == 0) {
+      const auto& m = brain.controller().map();
+      map << t << ',' << trial << ',' << brain.controller().current_phase() << ',' << m.output();
+      for (hurdle::Index k = 0; k < m.activation().size(); ++k) map << ',' << m.activation()(k);
+      for (hurdle::Index k = 0; k < m.memory().size(); ++k) map << ',' << m.memory()(k);
+      map << '\n';
     }
   }
   void on_stride(const StrideRecord& r) override {
@@ -193,6 +249,10 @@ struct LearnLog : CorridorObserver {
              << (r.signal_applied ? 1 : 0) << ',' << r.collisions << ',' << r.reflexes << ','
              << r.reflex_start_distance << ',' << (r.cleared ? 1 : 0) << ',' << r.duration << ',' << r.mean_stride
              << ',' << r.bl_min << ',' << r.bl_max << ',' << r.heading_before_reset * 180 / M_PI << '\n';
+      const auto& w = brain.controller().map().weights();
+      weights << world.time() << ',' << r.index << ',' << r.signal << ',' << (r.signal_applied ? 1 : 0);
+      for (hurdle::Index k = 0; k < w.size(); ++k) weights << ',' << w(k);
+      weights << '\n';
     }
     trial = r.index + 1;
   }
@@ -202,8 +262,19 @@ struct LearnLog : CorridorObserver {
   bool enabled = false;
   int trial = 0;
   long tick_count = 0;
-  std::ofstream detections, bl, strides, trials, poses;
+  std::ofstream detections, bl, strides, trials, poses, map, weights;
 };
+
+/// "paw+shank" etc. from a TrialResult::parts mask.
+std::string parts_string(unsigned parts) {
+  std::string s;
+  const std::pair<Part, const char*> names[] = {
+      {Part::Torso, "torso"}, {Part::Thigh, "thigh"}, {Part::Shank, "shank"}, {Part::Paw, "paw"}};
+  for (const auto& [p, n] : names) {
+    if (parts & (1u << static_cast<unsigned>(p))) s += (s.empty() ? "" : "+") + std::string(n);
+  }
+  return s.empty() ? "-" : s;
+}
 
 nlohmann::json trial_json(const TrialResult& r) {
   return {{"index", r.index},
@@ -213,6 +284,7 @@ nlohmann::json trial_json(const TrialResult& r) {
           {"sensor", r.sensor},
           {"signal_applied", r.signal_applied},
           {"collisions", r.collisions},
+          {"parts_touched", parts_string(r.parts)},
           {"reflexes", r.reflexes},
           {"reflex_start_distance", std::isnan(r.reflex_start_distance) ? nlohmann::json(nullptr)
                                                                          : nlohmann::json(r.reflex_start_distance)},
@@ -226,13 +298,13 @@ nlohmann::json trial_json(const TrialResult& r) {
 }
 
 void print_trial_header(std::ostream& out) {
-  out << "trial  distance_m  signal  sensor  collisions  reflex_d_m  cleared  stride_m   bl_min   bl_max\n";
+  out << "trial  distance_m  signal  sensor  collisions  touched     reflex_d_m  cleared  stride_m   bl_min   bl_max\n";
 }
 void print_trial(std::ostream& out, const TrialResult& r) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%5d  %10.4f  %6d  %6s  %10d  %10.4f  %7s  %8.4f  %7.3f  %7.3f\n", r.index + 1,
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%5d  %10.4f  %6d  %6s  %10d  %-10s  %10.4f  %7s  %8.4f  %7.3f  %7.3f\n", r.index + 1,
                 r.distance, r.signal, r.sensor.empty() ? "-" : r.sensor.c_str(), r.collisions,
-                r.reflex_start_distance, r.cleared ? "yes" : "no", r.mean_stride, r.bl_min, r.bl_max);
+                parts_string(r.parts).c_str(), r.reflex_start_distance, r.cleared ? "yes" : "no", r.mean_stride, r.bl_min, r.bl_max);
   out << buf;
 }
 
@@ -394,10 +466,20 @@ Outcome run_reflex_sweep(const Options& o, std::ostream& out, std::ostream& err)
 
 }  // namespace
 
-std::vector<std::string> scenario_names() { return {"walk", "learn-fixed", "reflex-sweep"}; }
+Outcome run_distance_plan(const Options& o, const std::string& name, std::function<double(int, double)> distance,
+                          std::ostream& out, std::ostream& err) {
+  return run_plan(o, Plan{name, true, std::move(distance)}, out, err);
+}
+
+std::vector<std::string> scenario_names() {
+  std::vector<std::string> v{"walk", "learn-fixed", "reflex-sweep"};
+  for (const auto& n : ch5_scenario_names()) v.push_back(n);
+  return v;
+}
 
 Outcome run_scenario(const Options& o, std::ostream& out, std::ostream& err) {
   if (o.scenario == "walk") return run_walk(o, out, err);
+  if (is_ch5_scenario(o.scenario)) return run_ch5_scenario(o, out, err);
   if (o.scenario == "learn-fixed") return run_learn_fixed(o, out, err);
   if (o.scenario == "reflex-sweep") return run_reflex_sweep(o, out, err);
   throw std::invalid_argument("unknown scenario '" + o.scenario + "'");

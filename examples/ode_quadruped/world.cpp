@@ -96,7 +96,7 @@ void World::collide_pair(dGeomID a, dGeomID b) {
   const int n = dCollide(a, b, kMaxContacts, &contact[0].geom, sizeof(dContact));
   if (n == 0) return;
   const bool on_obstacle = tb->part == Part::Obstacle;
-  if (on_obstacle) robot_hit_obstacle_ = true;
+  if (on_obstacle) obstacle_parts_ |= 1u << static_cast<unsigned>(ta->part);
   for (int k = 0; k < n; ++k) {
     dSurfaceParameters& s = contact[k].surface;
     s.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
@@ -105,6 +105,15 @@ void World::collide_pair(dGeomID a, dGeomID b) {
     s.soft_cfm = p_.contact_cfm;
     dJointID j = dJointCreateContact(world_, contacts_, &contact[k]);
     dJointAttach(j, dGeomGetBody(a), dGeomGetBody(b));
+    if (ta->part == Part::Shank && on_obstacle) {
+      // The touch sensors also cover the shank (the paw's sensor boxes reach
+      // up the lower leg): a shank on the obstacle after the paw has passed it
+      // is the back of the leg on its far edge; before, the front of the leg.
+      const double paw_x = dGeomGetPosition(robot_->paw(ta->leg))[0];
+      PawTouch& t = touch_[ta->leg];
+      (paw_x > obstacle_far_x() ? t.back_obstacle : t.fore_obstacle) = true;
+      continue;
+    }
     if (ta->part != Part::Paw) continue;
     // dCollide's normal points into the first geom (the paw): the direction
     // the paw is pushed, i.e. away from the side of the paw that is touched.
@@ -135,7 +144,7 @@ void World::collide_pair(dGeomID a, dGeomID b) {
 void World::step() {
   robot_->servo();
   touch_ = {};
-  robot_hit_obstacle_ = false;
+  obstacle_parts_ = 0;
   dSpaceCollide(space_, this, &World::near_callback);
   dWorldQuickStep(world_, p_.dt);
   dJointGroupEmpty(contacts_);

@@ -22,7 +22,7 @@ namespace quadruped {
 /// library's defaults).
 struct LearnerSettings {
   int phases = 16;                ///< n_p (Bioloid: 16)
-  double stride_gain = 0.15;      ///< k_bl, rad of hip amplitude per unit of bl
+  double stride_gain = 0.6;       ///< k_bl, rad of hip amplitude per unit of bl
   /// Range normalisation: the running maximum of each sensor (the
   /// dissertation's choice, range_max <= 0) or a fixed maximum (range_max > 0,
   /// e.g. 900, Table 4.2's last row, which makes a 3 cm obstacle a 0.03-0.08

@@ -6,6 +6,7 @@
 #include <hurdle/cpg/hopf_cpg.hpp>
 
 #include <array>
+#include <cmath>
 
 namespace quadruped {
 
@@ -23,14 +24,24 @@ namespace quadruped {
 /// speeds up the body a little. (Held through the whole stance, the leg
 /// is swept back by A + k_rs at lift-off, which tipped the robot over.)
 /// The knee boost is passed through unchanged (it acts only in swing).
+///
+/// Optionally (`reflex_ignores_modulation`, on by default) a boosted leg's
+/// hip amplitude is A + k_rs whatever the map's stride modulation k_bl bl
+/// is: the reflex is a fixed motion and the modulation shapes the approach.
+/// Without it, a learned shortening (bl < 0, still active through the STM
+/// when the reflex fires) also shortens the reflex swing by about 1.5 cm,
+/// which moves the window of start distances that clear the obstacle by as
+/// much as the learning moves the paw.
 class HoldingCpg {
  public:
   struct Params : hurdle::HopfCpg::Params {
     bool hold_hip_boost = true;  ///< false: exactly HopfCpg (release at touchdown)
     double hold_time = 0.15;     ///< s the hip boost outlasts the CPG's touchdown, >= 0
+    bool reflex_ignores_modulation = true;  ///< a boosted leg's hip amplitude is A + k_rs
   };
 
-  explicit HoldingCpg(const Params& p) : cpg_(p), hold_(p.hold_hip_boost), hold_time_(p.hold_time) {}
+  explicit HoldingCpg(const Params& p)
+      : cpg_(p), hold_(p.hold_hip_boost), fixed_reflex_(p.reflex_ignores_modulation), hold_time_(p.hold_time) {}
 
   void step(hurdle::Scalar dt) noexcept {
     cpg_.step(dt);
@@ -40,14 +51,18 @@ class HoldingCpg {
       if (hold_left_[leg] <= 0 || cpg_.in_swing(leg)) {
         held_[leg] = false;
         hip_[leg] = requested_hip_[leg];
-        cpg_.set_leg_boost(leg, hip_[leg], knee_[leg]);
+        apply(leg);
       }
     }
   }
   hurdle::Scalar stride_phase() const noexcept { return cpg_.stride_phase(); }
   bool in_swing(hurdle::Index leg) const noexcept { return cpg_.in_swing(leg); }
   void joint_targets(hurdle::VectorView q) const noexcept { cpg_.joint_targets(q); }
-  void set_stride_modulation(hurdle::Scalar a) noexcept { cpg_.set_stride_modulation(a); }
+  void set_stride_modulation(hurdle::Scalar a) noexcept {
+    cpg_.set_stride_modulation(a);
+    if (std::isfinite(a)) modulation_ = a;
+    for (hurdle::Index leg = 0; leg < hurdle::kLegCount; ++leg) apply(leg);
+  }
   void set_leg_boost(hurdle::Index leg, hurdle::Scalar hip, hurdle::Scalar knee) noexcept {
     if (leg < 0 || leg >= hurdle::kLegCount) return;
     requested_hip_[leg] = hip;
@@ -61,7 +76,7 @@ class HoldingCpg {
       held_[leg] = true;  // released at touchdown: keep it for hold_time
       hold_left_[leg] = hold_time_;
     }
-    cpg_.set_leg_boost(leg, hip_[leg], knee_[leg]);
+    apply(leg);
   }
   template <class V>
   void visit_state(V&& v) {
@@ -75,8 +90,15 @@ class HoldingCpg {
   hurdle::HopfCpg& hopf() noexcept { return cpg_; }
 
  private:
+  void apply(hurdle::Index leg) noexcept {
+    const hurdle::Scalar hip = fixed_reflex_ && hip_[leg] > 0 ? hip_[leg] - modulation_ : hip_[leg];
+    cpg_.set_leg_boost(leg, hip, knee_[leg]);
+  }
+
   hurdle::HopfCpg cpg_;
   bool hold_ = true;
+  bool fixed_reflex_ = true;
+  hurdle::Scalar modulation_ = 0;
   double hold_time_ = 0.15;
   std::array<hurdle::Scalar, 4> hip_{}, requested_hip_{}, knee_{}, hold_left_{};
   std::array<bool, 4> held_{};

@@ -21,13 +21,14 @@ struct Options {
   int trials = 30;
   /// Start distance, fore-right paw front to obstacle; in m, or in measured
   /// stride lengths L when distance_in_strides.
-  double distance = 5.5;
+  double distance = 4.6;
   bool distance_in_strides = true;
   std::uint64_t seed = 1;
   std::string predictor = "lms";
   std::string gain = "gaussian";
   int strides = 20;       ///< walk scenario
   int quiet_last = 10;    ///< learn-fixed: "learned" = no signal in the last quiet_last trials
+  int aps = 7;            ///< learn-many: number of evenly spaced start positions (activation patterns)
   std::string out_dir;    ///< CSV logs when not empty
   std::string json_file;  ///< summary when not empty
   bool progress = true;   ///< progress on stderr

@@ -76,7 +76,9 @@ class RangeScanner {
 /// the back sensor counts only after stepping over, i.e. with the paw centre
 /// beyond the obstacle's far face; before that a touch that is not on the
 /// front of the paw (on top of the obstacle, or clipping its edge from
-/// above) is a base touch.
+/// above) is a base touch. The sensors also cover the shank: a shank on the
+/// obstacle counts as back once the paw centre is beyond the far face, as
+/// fore before (otherwise the shin could rest on the obstacle unnoticed).
 struct PawTouch {
   bool base_ground = false, base_obstacle = false;
   bool fore_ground = false, fore_obstacle = false;

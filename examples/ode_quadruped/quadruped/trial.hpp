@@ -46,6 +46,7 @@ struct TrialResult {
   std::string sensor;          ///< which touch gave it: "fore", "base", "back" or ""
   bool signal_applied = false; ///< the map took it (not ignored by its cool-down)
   int collisions = 0;          ///< contact episodes of any robot part with the obstacle
+  unsigned parts = 0;          ///< which parts touched it: bit 1 << Part (robot.hpp)
   int reflexes = 0;            ///< reflex swings of the fore-right leg
   bool cleared = false;        ///< the paw passed the obstacle before the time-out
   bool fallen = false;         ///< the robot fell (torso low or tilted over)
@@ -62,7 +63,7 @@ struct TrialParams {
   double place_phase = 0.0;    ///< CPG stride phase at which the obstacle is placed, [0, 1)
   double timeout = 30.0;       ///< s per trial
   int gap_strides = 2;         ///< strides walked with no obstacle between trials
-  int warmup_strides = 12;     ///< strides walked before the first trial; the last 6 give L
+  int warmup_strides = 30;     ///< strides walked before the first trial (the models learn the flat floor); the last 6 give L
   bool heading_reset = true;   ///< rotate the robot back to heading 0 at each trial start
   bool send_signals = true;    ///< false: signals are recorded but not given to the learner (baseline)
 };
@@ -188,6 +189,7 @@ class Corridor {
       if (in_reflex && !t.base()) lifted = true;
       if (in_reflex && lifted && t.base_ground && !reflex_swing) in_reflex = false;
       const bool hit = w_.robot_hit_obstacle();
+      r.parts |= w_.obstacle_parts();
       if (hit && !touching) ++r.collisions;
       touching = hit;
 

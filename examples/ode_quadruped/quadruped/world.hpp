@@ -27,7 +27,7 @@ struct WorldParams {
   /// The obstacle: a box lying across the right legs' track. Its width
   /// covers the right paws only (the left legs never meet it; the trial ends,
   /// and the obstacle is moved on, before the right hind paw reaches it).
-  double obstacle_height = 0.03;  ///< m
+  double obstacle_height = 0.025; ///< m
   double obstacle_depth = 0.01;   ///< m, along the walking direction
   double obstacle_width = 0.08;   ///< m, across
 };
@@ -60,7 +60,9 @@ class World {
   const RangeScanner& range() const { return *range_; }
   const std::array<PawTouch, kLegs>& touch() const { return touch_; }
   /// True when any robot part touched the obstacle during the last step.
-  bool robot_hit_obstacle() const { return robot_hit_obstacle_; }
+  bool robot_hit_obstacle() const { return obstacle_parts_ != 0; }
+  /// Which parts touched the obstacle during the last step: bit 1 << Part.
+  unsigned obstacle_parts() const { return obstacle_parts_; }
   double time() const { return time_; }
   const WorldParams& params() const { return p_; }
 
@@ -77,7 +79,7 @@ class World {
   std::unique_ptr<Robot> robot_;
   std::unique_ptr<RangeScanner> range_;
   std::array<PawTouch, kLegs> touch_{};
-  bool robot_hit_obstacle_ = false;
+  unsigned obstacle_parts_ = 0;
   bool obstacle_active_ = false;
   double obstacle_near_x_ = 0.0;
   double time_ = 0.0;

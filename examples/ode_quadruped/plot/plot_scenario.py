@@ -1,0 +1,317 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: MIT
+"""Renders the PNG figures of a hurdle_quadruped scenario's --out directory.
+
+    /usr/bin/python3 examples/ode_quadruped/plot/plot_scenario.py out/learn-fixed [--cell SENSOR,PHASE]
+
+Learning runs (learn-fixed, learn-two, learn-shift, learn-many, reflex-sweep;
+detections.csv, map.csv, weights.csv, bl.csv, strides.csv, trials.csv):
+  cell_prediction.png  raw y, expectation h, error d of one cell; confidence beta; rate mu   (Figs. 5.11-5.14)
+  cell_gain.png        error d and filtered output o of the cell; its gain g                 (Figs. 5.15-5.16)
+  stm_weights.png      activation and STM of the cell with the learning signals; weight; synapse (Figs. 5.20-5.22)
+  bl_stride.png        the map's output bl over time; measured stride lengths                (Fig. 5.23)
+  signals.png          learning signals per trial; start distance; bl range per trial        (Figs. 5.24-5.29)
+Detection runs (detect, gait-switch, noise; cells_<stage>.csv, strides.csv):
+  prediction_<stage>.png  raw, expectation, error of one cell; confidence; rate, per stage  (Figs. 5.5-5.14)
+  stride_error.png        mean |d| per stride of every stage, gait changes and approaches marked
+  gain_<stage>.png        error and filtered output of the cell; its gain; detections per stride (Figs. 5.15-5.16)
+
+Only Debian's python3-matplotlib and python3-numpy are needed.
+"""
+import argparse
+import csv
+import glob
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def read_csv(path):
+    """Columns of a CSV as numpy arrays (float where possible, else str)."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return {}
+    head, body = rows[0], rows[1:]
+    cols = {}
+    for k, name in enumerate(head):
+        vals = [r[k] if k < len(r) else "" for r in body]
+        try:
+            cols[name] = np.array([float(v) for v in vals])
+        except ValueError:
+            cols[name] = np.array(vals)
+    return cols
+
+
+def meta(d):
+    path = os.path.join(d, "world.csv")
+    out = {"sensors": 10, "phases": 16}
+    if os.path.exists(path):
+        with open(path) as f:
+            for row in csv.reader(f):
+                if len(row) == 2 and row[0] != "key":
+                    out[row[0]] = float(row[1])
+    out["sensors"], out["phases"] = int(out["sensors"]), int(out["phases"])
+    return out
+
+
+def save(fig, d, name):
+    path = os.path.join(d, name)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    print(path)
+
+
+def cell_series(det, i, j, prefix_map):
+    """Rows of phase j: iteration index and the named per-sensor columns of sensor i."""
+    sel = det["phase"] == j
+    out = {"n": np.arange(int(sel.sum())), "time": det["time"][sel]}
+    for key, col in prefix_map.items():
+        name = f"{col}{i}"
+        if name in det:
+            out[key] = det[name][sel]
+    return out
+
+
+def pick_cell(det, ns, np_, column="o"):
+    """The cell with the most nonzero entries of `column` (detections or obstacle hits)."""
+    best, best_n = (ns - 1, np_ // 2), -1
+    for i in range(ns):
+        name = f"{column}{i}"
+        if name not in det:
+            continue
+        nz = det[name] != 0
+        for j in range(np_):
+            n = int(np.sum(nz & (det["phase"] == j)))
+            if n > best_n:
+                best, best_n = (i, j), n
+    if best_n <= 0:  # nothing fired: the cell whose range varies most
+        var = -1
+        for i in range(ns):
+            for j in range(np_):
+                y = det[f"y{i}"][det["phase"] == j]
+                if len(y) > 3 and np.var(y) > var:
+                    best, var = (i, j), np.var(y)
+    return best
+
+
+def prediction_figure(s, title, d, name, obstacle=None):
+    fig, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1, 1]})
+    x = s["n"]
+    ax[0].plot(x, s["y"], ".-", lw=0.8, ms=3, label="raw y")
+    ax[0].plot(x, s["h"], "-", lw=1.2, label="expectation h")
+    ax[0].plot(x, s["d"], "-", lw=1.0, label="error d = y - h")
+    if obstacle is not None and np.any(obstacle):
+        for xx in x[obstacle > 0]:
+            ax[0].axvline(xx, color="0.8", lw=3, zorder=0)
+    ax[0].axhline(0, color="k", lw=0.5)
+    ax[0].set_ylabel("normalised range")
+    ax[0].legend(loc="center right", fontsize=8)
+    ax[0].set_title(title)
+    if "b" in s:
+        ax[1].plot(x, s["b"], color="tab:green")
+    ax[1].set_ylabel("confidence β")
+    ax[1].set_ylim(-0.05, 1.05)
+    if "mu" in s:
+        ax[2].plot(x, s["mu"], color="tab:red")
+    ax[2].set_ylabel("learning rate μ")
+    ax[2].set_xlabel("iteration of the cell (stride)")
+    save(fig, d, name)
+
+
+def gain_figure(s, title, d, name, obstacle=None, per_stride=None):
+    rows = 3 if per_stride is not None else 2
+    fig, ax = plt.subplots(rows, 1, figsize=(8, 2.6 * rows), squeeze=False)
+    ax = ax[:, 0]
+    x = s["n"]
+    ax[0].plot(x, s["d"], "-", lw=0.9, color="tab:orange", label="error d")
+    ax[0].stem(x, s["o"], linefmt="C3-", markerfmt="C3o", basefmt=" ", label="filtered output o")
+    if obstacle is not None and np.any(obstacle):
+        for xx in x[obstacle > 0]:
+            ax[0].axvline(xx, color="0.8", lw=3, zorder=0)
+    ax[0].set_ylabel("normalised range")
+    ax[0].legend(loc="lower left", fontsize=8)
+    ax[0].set_title(title)
+    ax[1].plot(x, s["g"], color="tab:purple")
+    ax[1].set_ylabel("gain factor g")
+    ax[1].set_xlabel("iteration of the cell (stride)")
+    ax[1].set_ylim(bottom=0)
+    if per_stride is not None:
+        k, true_det, false_det, changes = per_stride
+        ax[2].bar(k, true_det, color="tab:green", label="detections at obstacle cells")
+        ax[2].bar(k, false_det, bottom=true_det, color="tab:red", label="false detections")
+        for c in changes:
+            ax[2].axvline(c, color="k", ls="--", lw=0.8)
+        ax[2].set_ylabel("cells detected")
+        ax[2].set_xlabel("stride (all 160 cells)")
+        ax[2].legend(fontsize=8)
+    save(fig, d, name)
+
+
+def learning_figures(d, cell):
+    m = meta(d)
+    ns, np_ = m["sensors"], m["phases"]
+    det = read_csv(os.path.join(d, "detections.csv"))
+    trials = read_csv(os.path.join(d, "trials.csv")) if os.path.exists(os.path.join(d, "trials.csv")) else {}
+    i, j = cell if cell else pick_cell(det, ns, np_)
+    s = cell_series(det, i, j, {"y": "y", "d": "d", "o": "o", "b": "b", "mu": "mu", "g": "g"})
+    s["h"] = s["y"] - s["d"]
+    tag = f"cell (sensor {i}, phase {j})"
+    prediction_figure(s, f"Prevision of {tag}: raw, expectation, error", d, "cell_prediction.png")
+    if "g" in s:
+        gain_figure(s, f"Novelty of {tag}: error, filtered output, gain", d, "cell_gain.png")
+
+    # STM cells and weights of the cell, with the learning signals.
+    mp_path = os.path.join(d, "map.csv")
+    if os.path.exists(mp_path):
+        mp = read_csv(mp_path)
+        c = j * ns + i
+        fig, ax = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+        ax[0].plot(mp["time"], mp[f"a{c}"], lw=0.8, label="activation x_act")
+        ax[0].plot(mp["time"], mp[f"s{c}"], lw=1.2, label="STM x_stm")
+        wt = read_csv(os.path.join(d, "weights.csv")) if os.path.exists(os.path.join(d, "weights.csv")) else None
+        # A signal's time: the trial's end (weights.csv is written then).
+        if wt is not None and len(wt.get("time", [])):
+            for t, sig in zip(wt["time"], wt["signal"]):
+                if sig != 0:
+                    ax[0].axvline(t, color="tab:green" if sig > 0 else "tab:red", lw=1, ls="--")
+            w = np.interp(mp["time"], wt["time"], wt[f"w{c}"], left=0.0)
+            # weights.csv holds the weights at each trial's end: a step function.
+            idx = np.searchsorted(wt["time"], mp["time"], side="right") - 1
+            w = np.where(idx >= 0, wt[f"w{c}"][np.clip(idx, 0, None)], 0.0)
+            ax[1].step(mp["time"], w, where="post", color="tab:brown")
+            ax[2].plot(mp["time"], w * np.abs(mp[f"s{c}"]), color="tab:olive", label="w |x_stm| of the cell")
+        ax[2].plot(mp["time"], mp["bl"], color="tab:blue", lw=0.8, alpha=0.7, label="bl (all cells of the phase)")
+        ax[0].set_ylabel("cell value")
+        ax[0].legend(fontsize=8, loc="upper left")
+        ax[0].set_title(f"Short-term memory of {tag}; dashed: learning signals (green +1, red -1)")
+        ax[1].set_ylabel("weight w")
+        ax[2].set_ylabel("synapse")
+        ax[2].set_xlabel("time (s)")
+        ax[2].legend(fontsize=8, loc="lower left")
+        save(fig, d, "stm_weights.png")
+
+    # bl and stride length.
+    bl = read_csv(os.path.join(d, "bl.csv"))
+    st = read_csv(os.path.join(d, "strides.csv"))
+    fig, ax = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    ax[0].plot(bl["time"], bl["bl"], lw=0.8)
+    ax[0].set_ylabel("map output bl")
+    ax[0].set_title("Stride length change: the map's output (upper) and measured strides (lower)")
+    normal = st["reflex"] == 0
+    ax[1].plot(st["time"][normal], st["length"][normal], ".", ms=4, label="stride")
+    ax[1].plot(st["time"][~normal], st["length"][~normal], "x", color="tab:red", ms=5, label="stride with a reflex")
+    ax[1].set_ylabel("stride length (m)")
+    ax[1].set_xlabel("time (s)")
+    ax[1].legend(fontsize=8)
+    save(fig, d, "bl_stride.png")
+
+    # Learning signals per trial.
+    if trials:
+        k = trials["trial"] + 1
+        fig, ax = plt.subplots(3, 1, figsize=(9, 6.5), sharex=True, gridspec_kw={"height_ratios": [2, 1, 1]})
+        colors = {"back": "tab:green", "fore": "tab:red", "base": "tab:orange"}
+        sensors = trials["sensor"] if trials["sensor"].dtype.kind in "US" else np.array([""] * len(k))
+        for name, col in colors.items():
+            sel = sensors == name
+            if np.any(sel):
+                ax[0].stem(k[sel], trials["signal"][sel], linefmt=col, markerfmt="o", basefmt=" ",
+                           label=f"{name} touch")
+        ax[0].axhline(0, color="k", lw=0.5)
+        ax[0].set_ylim(-1.4, 1.4)
+        ax[0].set_ylabel("learning signal δ")
+        total = int(np.sum(trials["learning_signals"]))
+        ax[0].set_title(f"Learning signals per trial ({total} in {len(k)} trials)")
+        ax[0].legend(fontsize=8, loc="upper right")
+        ax[1].plot(k, trials["distance"], "s", ms=4, color="tab:gray")
+        ax[1].set_ylabel("start distance (m)")
+        ax[2].fill_between(k, trials["bl_min"], trials["bl_max"], step="mid", alpha=0.5)
+        ax[2].set_ylabel("bl range")
+        ax[2].set_xlabel("trial")
+        save(fig, d, "signals.png")
+
+
+def stream_figures(d, cell):
+    m = meta(d)
+    ns, np_ = m["sensors"], m["phases"]
+    files = sorted(glob.glob(os.path.join(d, "cells_*.csv")))
+    st = read_csv(os.path.join(d, "strides.csv")) if os.path.exists(os.path.join(d, "strides.csv")) else None
+    stages = {os.path.basename(f)[6:-4]: read_csv(f) for f in files}
+    first = next(iter(stages.values()))
+    if cell is None:
+        i, j = pick_cell(first, ns, np_, column="hit")
+    else:
+        i, j = cell
+    changes = []
+    gaits = first["gait"]
+    strides = first["stride"]
+    for k in range(1, len(gaits)):
+        if gaits[k] != gaits[k - 1]:
+            changes.append((strides[k], gaits[k]))
+    tag = f"cell (sensor {i}, phase {j})"
+    # Mean |d| per stride (cells without the obstacle) of every stage.
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    for name, c in stages.items():
+        k = c["stride"].astype(int)
+        n = int(k.max()) + 1
+        err = np.zeros(n)
+        cnt = np.zeros(n)
+        for ii in range(ns):
+            ok = c[f"hit{ii}"] == 0
+            np.add.at(err, k[ok], np.abs(c[f"d{ii}"][ok]))
+            np.add.at(cnt, k[ok], 1)
+        with np.errstate(invalid="ignore"):
+            ax.plot(np.arange(n), err / cnt, lw=1, label=name)
+    for s, g in changes:
+        ax.axvline(s, color="k", ls="--", lw=0.8)
+        ax.text(s + 0.5, ax.get_ylim()[1] * 0.9, g, fontsize=8)
+    if "obstacle" in first:
+        obs_k = np.unique(first["stride"][first["obstacle"] > 0])
+        ax.plot(obs_k, np.zeros_like(obs_k) - 0.002, "|", color="0.4", ms=6, label="obstacle ahead")
+    ax.set_yscale("symlog", linthresh=0.01)
+    ax.set_xlabel("stride")
+    ax.set_ylabel("mean |d| over the stride's cells")
+    ax.set_title("Error of each detection stage per stride")
+    ax.legend(fontsize=7, ncol=2)
+    save(fig, d, "stride_error.png")
+
+    for name, c in stages.items():
+        s = cell_series(c, i, j, {"y": "y", "h": "h", "d": "d", "o": "o", "b": "b", "mu": "mu", "g": "g", "hit": "hit"})
+        s["n"] = c["stride"][c["phase"] == j]
+        prediction_figure(s, f"{name}: {tag}", d, f"prediction_{name}.png", obstacle=s.get("hit"))
+        if len(stages) <= 3:  # the gain comparison (noise)
+            k = c["stride"].astype(int)
+            n = int(k.max()) + 1
+            true_det = np.zeros(n)
+            false_det = np.zeros(n)
+            for ii in range(ns):
+                fired = c[f"o{ii}"] != 0
+                hit = c[f"hit{ii}"] != 0
+                np.add.at(true_det, k[fired & hit], 1)
+                np.add.at(false_det, k[fired & ~hit], 1)
+            gain_figure(s, f"{name}: {tag}", d, f"gain_{name}.png", obstacle=s.get("hit"),
+                        per_stride=(np.arange(n), true_det, false_det, [c0 for c0, _ in changes]))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dir", help="a scenario's --out directory")
+    ap.add_argument("--cell", help="SENSOR,PHASE of the cell to plot (default: the most active one)")
+    a = ap.parse_args()
+    cell = tuple(int(v) for v in a.cell.split(",")) if a.cell else None
+    if os.path.exists(os.path.join(a.dir, "detections.csv")):
+        learning_figures(a.dir, cell)
+    elif glob.glob(os.path.join(a.dir, "cells_*.csv")):
+        stream_figures(a.dir, cell)
+    else:
+        sys.exit(f"{a.dir}: neither detections.csv nor cells_*.csv (run a scenario with --out {a.dir})")
+
+
+if __name__ == "__main__":
+    main()
