@@ -25,11 +25,15 @@ from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
 
-def read_csv(path):
+def read_csv(path, trials=None):
+    """Columns of poses.csv; only the rows of the given 0-based trials if set."""
     with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    head, body = rows[0], rows[1:]
-    data = np.array([[float(v) for v in r] for r in body if len(r) == len(head)])
+        reader = csv.reader(f)
+        head = next(reader)
+        col = head.index("trial")
+        keep = None if trials is None else {str(t) for t in trials}
+        body = [r for r in reader if len(r) == len(head) and (keep is None or r[col] in keep)]
+    data = np.array([[float(v) for v in r] for r in body]).reshape(-1, len(head))
     return {name: data[:, k] for k, name in enumerate(head)}
 
 
@@ -77,7 +81,7 @@ class Scene:
             p = Circle((0, 0), meta["paw_radius"], ec="k" if right else "0.6", lw=1, zorder=4 if right else 2)
             ax.add_patch(p)
             self.paws.append(p)
-        self.text = ax.text(0.01, 0.97, "", transform=ax.transAxes, va="top", fontsize=8, family="monospace")
+        self.text = ax.text(0.01, 0.97, "", transform=ax.transAxes, va="top", fontsize=7, family="monospace")
 
     def draw(self, P, k, trial_label):
         g = lambda name: P[name][k]  # noqa: E731
@@ -112,7 +116,7 @@ class Scene:
         self.ax.set_ylim(-0.02, 0.24)
         fr = int(g("touch1"))
         touch = "fore" if fr & 4 else "back" if fr & 8 else "base(obst)" if fr & 2 else "-"
-        self.text.set_text(f"{trial_label}  t = {g('time'):7.2f} s  fore-right touch on obstacle: {touch}")
+        self.text.set_text(f"{trial_label}  t = {g('time'):6.2f} s  RF touch: {touch}")
         return [self.torso, self.obstacle, self.hits, self.obst_hits, self.text, *self.rays, *self.legs, *self.paws]
 
 
@@ -126,10 +130,6 @@ def main():
     ap.add_argument("--no-gif", action="store_true", help="only the PNG strip of frames")
     a = ap.parse_args()
     meta = read_meta(a.dir)
-    P = read_csv(os.path.join(a.dir, "poses.csv"))
-    if "ray0_x" not in P:
-        sys.exit("poses.csv has no skeleton columns (rebuild hurdle_quadruped)")
-    ns = sum(1 for k in P if k.startswith("ray") and k.endswith("_x"))
     trial = a.trial
     if trial is None:
         trial = 1
@@ -140,6 +140,10 @@ def main():
                     if int(row["learning_signals"]) > 0:
                         trial = int(row["trial"]) + 1
                         break
+    P = read_csv(os.path.join(a.dir, "poses.csv"), trials=[trial - 1, trial])
+    if "ray0_x" not in P:
+        sys.exit("poses.csv has no skeleton columns (rebuild hurdle_quadruped)")
+    ns = sum(1 for k in P if k.startswith("ray") and k.endswith("_x"))
     sel = np.flatnonzero((P["trial"] == trial - 1) & (P["obstacle_active"] > 0))
     if len(sel) == 0:
         sys.exit(f"trial {trial}: no poses with the obstacle placed")
@@ -158,7 +162,7 @@ def main():
 
     # Strip of six frames around the crossing.
     picks = frames[np.linspace(len(frames) * 0.35, len(frames) - 1, 6).astype(int)]
-    fig, axes = plt.subplots(3, 2, figsize=(11, 6.6))
+    fig, axes = plt.subplots(3, 2, figsize=(12, 5.4))
     for ax, k in zip(axes.flat, picks):
         Scene(ax, meta, ns).draw(P, k, label)
         ax.tick_params(labelsize=7)
