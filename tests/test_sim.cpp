@@ -1,0 +1,142 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// The ODE quadruped example: sensors, walking, and a short learn-fixed whose learning signals must stop.
+#include "support/catch.hpp"
+
+#if defined(HURDLE_SIM_AVAILABLE)
+
+#include <cmath>
+#include <sstream>
+
+#include "quadruped/scenario.hpp"
+#include "quadruped/world.hpp"
+
+using hurdle_test::Approx;
+using namespace quadruped;
+
+namespace {
+
+/// The check of issue 4: no learning signal, and every trial cleared, in the
+/// last `quiet` trials. It is what the learning test asserts and what the
+/// baseline without learning must fail.
+bool signals_stopped(const Outcome& r, int quiet) {
+  const int n = static_cast<int>(r.trials.size());
+  if (n <= quiet) return false;
+  for (int k = n - quiet; k < n; ++k) {
+    if (r.trials[k].learning_signals != 0 || !r.trials[k].cleared || r.trials[k].fallen) return false;
+  }
+  return true;
+}
+
+int signals_in(const Outcome& r, int first, int last) {
+  int s = 0;
+  for (int k = first; k < last && k < static_cast<int>(r.trials.size()); ++k) s += r.trials[k].learning_signals;
+  return s;
+}
+
+Options quiet_options() {
+  Options o;
+  o.progress = false;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("Table 4.2 lookup: values and relative noise interpolated linearly", "[sim][sensors]") {
+  RangeLookup t;
+  double v = 0, n = 0;
+  t.at(0.0, v, n);
+  CHECK(v == Approx(100));
+  CHECK(n == Approx(0));
+  t.at(0.1, v, n);
+  CHECK(v == Approx(100));
+  CHECK(n == Approx(0.01));
+  t.at(0.3, v, n);
+  CHECK(v == Approx(300));
+  CHECK(n == Approx(0.055));
+  t.at(0.7, v, n);
+  CHECK(v == Approx(700));
+  CHECK(n == Approx(0.15));
+  t.at(1.5, v, n);  // beyond the table the last row holds
+  CHECK(v == Approx(900));
+  CHECK(n == Approx(0.2));
+}
+
+TEST_CASE("standing robot: chest rays scan the floor ahead, hip angle > 0 swings forward", "[sim][robot]") {
+  Options o = quiet_options();
+  World w(o.world, o.robot, o.range, 1);
+  std::array<double, 8> q{};
+  for (int leg = 0; leg < kLegs; ++leg) {
+    q[leg] = is_fore(leg) ? 0.3 : 0.2;  // fore legs forward, straight; hind legs in the stance posture
+    q[4 + leg] = is_fore(leg) ? 0.0 : 0.4;
+  }
+  w.robot().set_targets(q);
+  for (int k = 0; k < 1500; ++k) w.step();
+  double paw[3];
+  w.robot().paw_position(kRightFore, paw);
+  dVector3 hip;
+  dBodyGetRelPointPos(w.robot().torso(), o.robot.hip_dx, 0, 0, hip);
+  CHECK(paw[0] - hip[0] > 0.03);  // ~ 0.155 sin 0.3 = 0.046 m ahead of the hip
+  CHECK(w.robot().hip_angle(kRightFore) == Approx(0.3).margin(0.01));
+  CHECK(w.touch()[kRightFore].base_ground);
+  // No obstacle: every ray hits the floor, at h / cos(angle) from the mount.
+  const double h = w.range().origin()[2];
+  CHECK(h == Approx(0.164).margin(0.008));
+  for (int i = 0; i < w.range().count(); ++i) {
+    const double a = (22.5 + 5.0 * i) * M_PI / 180.0;
+    CHECK(w.range().distance()[i] == Approx(h / std::cos(a)).margin(0.02));
+  }
+  // An obstacle in front shortens the rays that reach it, and only those.
+  w.place_obstacle(w.range().origin()[0] + 0.2, w.range().origin()[1]);
+  w.step();
+  int shorter = 0;
+  for (int i = 0; i < w.range().count(); ++i) {
+    const double a = (22.5 + 5.0 * i) * M_PI / 180.0;
+    if (w.range().distance()[i] < h / std::cos(a) - 0.005) ++shorter;
+  }
+  CHECK(shorter >= 1);
+  CHECK(shorter <= 4);
+}
+
+TEST_CASE("walk: the CPG walks the robot straight without falling", "[sim][walk]") {
+  Options o = quiet_options();
+  o.scenario = "walk";
+  o.strides = 15;
+  std::ostringstream out, err;
+  const Outcome r = run_scenario(o, out, err);
+  INFO(out.str());
+  CHECK(r.success);  // not fallen, heading drift < 10 deg
+  CHECK(r.stride_length > 0.05);
+  CHECK(r.stride_length < 0.09);
+}
+
+TEST_CASE("learn-fixed: the learning signals stop, and not without learning", "[sim][learn]") {
+  Options o = quiet_options();
+  o.scenario = "learn-fixed";
+  o.trials = 12;
+  o.seed = 1;
+  constexpr int kQuiet = 6;
+  std::ostringstream out, err;
+
+  o.learn = false;  // baseline: the same trials, signals recorded but not learned
+  const Outcome base = run_scenario(o, out, err);
+  INFO("baseline:\n" << out.str());
+  REQUIRE(base.trials.size() == 12u);
+  CHECK(signals_in(base, 0, 12) >= 10);  // the obstacle is not cleared from this distance by the reflex alone
+  CHECK_FALSE(signals_stopped(base, kQuiet));
+
+  o.learn = true;
+  std::ostringstream out2;
+  const Outcome r = run_scenario(o, out2, err);
+  INFO("learning:\n" << out2.str());
+  REQUIRE(r.trials.size() == 12u);
+  CHECK(signals_in(r, 0, 3) >= 1);  // it had to learn
+  CHECK(signals_stopped(r, kQuiet));
+  CHECK(r.timing.real_time_factor() > 1.0);
+}
+
+#else
+
+TEST_CASE("sim: the ODE quadruped example was not built (no ODE)", "[sim]") { SUCCEED("skipped"); }
+
+#endif
