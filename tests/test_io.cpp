@@ -167,6 +167,60 @@ void check_round_trip_and_continue() {
 
 }  // namespace
 
+namespace user {
+/// A CPG policy of one's own, with its own Params (derived from HopfCpg's, as
+/// in the ODE example's HoldingCpg): it needs a fingerprint_params overload,
+/// found by argument-dependent lookup.
+class SlowCpg {
+ public:
+  struct Params : hurdle::HopfCpg::Params {
+    Scalar slowdown = 1.0;
+  };
+  explicit SlowCpg(const Params& p) : cpg_(p), slowdown_(p.slowdown) {}
+  void step(Scalar dt) noexcept { cpg_.step(dt / slowdown_); }
+  Scalar stride_phase() const noexcept { return cpg_.stride_phase(); }
+  bool in_swing(Index leg) const noexcept { return cpg_.in_swing(leg); }
+  void joint_targets(hurdle::VectorView q) const noexcept { cpg_.joint_targets(q); }
+  void set_stride_modulation(Scalar a) noexcept { cpg_.set_stride_modulation(a); }
+  void set_leg_boost(Index leg, Scalar hip, Scalar knee) noexcept { cpg_.set_leg_boost(leg, hip, knee); }
+  template <class V>
+  void visit_state(V&& v) {
+    cpg_.visit_state(v);
+  }
+  template <class V>
+  void visit_state(V&& v) const {
+    cpg_.visit_state(v);
+  }
+
+ private:
+  hurdle::HopfCpg cpg_;
+  Scalar slowdown_;
+};
+
+inline void fingerprint_params(hurdle::io::Fingerprint& f, const SlowCpg::Params& p) {
+  hurdle::io::fingerprint_params(f, static_cast<const hurdle::HopfCpg::Params&>(p));
+  f.tag("SlowCpg");
+  f.real(p.slowdown);
+}
+}  // namespace user
+
+TEST_CASE("a policy of one's own takes part through its fingerprint_params overload", "[io]") {
+  using C = Controller<Lms, ConfidenceRate, GaussianGain, StmMap, user::SlowCpg>;
+  auto p = small_params<C>();
+  p.cpg.slowdown = 1.5;
+  C a(p);
+  Stream s(3, 2, 3);
+  for (int n = 0; n < 800; ++n) (void)s.step(a);
+  const std::string file = hurdle::state_bytes(a);
+  C b(p);
+  CHECK(hurdle::load_state_bytes(b, file).ok());
+  CHECK(hurdle::state_bytes(b) == file);
+  auto q = p;
+  q.cpg.slowdown = 2.0;  // differs only in the policy's own field
+  C other(q);
+  CHECK(hurdle::load_state_bytes(other, file).status == StateStatus::parameter_mismatch);
+}
+
 TEST_CASE("CRC-32 and FNV-1a 64 match their published check values", "[io]") {
   const char* digits = "123456789";
   CHECK(hurdle::io::crc32(reinterpret_cast<const unsigned char*>(digits), 9) == 0xCBF43926u);
