@@ -773,6 +773,7 @@ TEST_CASE("every parameter is checked at construction, naming it and its bound",
     controller_rejects([](Ctl::Params& p) { p.cpg.logistic_slope = kNaN; }, "logistic_slope", "[1, 1000]");
     controller_rejects([](Ctl::Params& p) { p.cpg.max_substep = 1; }, "max_substep", "period/20");
     controller_rejects([](Ctl::Params& p) { p.cpg.max_substep = 1e-300; }, "max_substep", "[1e-6");
+    controller_rejects([](Ctl::Params& p) { p.cpg.alpha = 1e6; }, "alpha * max_substep", "<= 0.5");
     controller_rejects([](Ctl::Params& p) { p.cpg.amplitude_time_constant = 0; }, "amplitude_time_constant", "> 0");
     controller_rejects([](Ctl::Params& p) { p.cpg.gait_time_constant = kNaN; }, "gait_time_constant", "> 0");
     controller_rejects([](Ctl::Params& p) { p.cpg.knee_smoothing = 0.6; }, "knee_smoothing", "[0, 0.5]");
