@@ -37,7 +37,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--no-learning{false}", o.learn, "baseline: record the learning signals but do not learn");
   app.add_flag("--release-at-touchdown{false}", o.gait.hold_hip_boost,
-               "release the reflex hip boost at the CPG's touchdown (the library's reflex as is)");
+               "release the reflex hip boost at the CPG's touchdown, as the library's reflex does");
+  app.add_flag("--reflex-with-modulation{false}", o.gait.reflex_ignores_modulation,
+               "the reflex swing's hip amplitude includes the stride modulation, as in the library");
   app.add_option("--servo-speed", o.robot.servo_max_speed, "servo speed limit, rad/s")->capture_default_str();
   app.add_option("--servo-gain", o.robot.servo_gain, "servo gain K, 1/s")->capture_default_str();
   app.add_option("--friction", o.world.friction, "Coulomb friction of the paws")->capture_default_str();

@@ -31,15 +31,19 @@ struct GaitSettings {
   /// Step-over reflex (k_rs, k_rk): extra hip and knee amplitude for one swing.
   double reflex_hip = 0.35;
   double reflex_knee = 1.0;
-  /// Hold the reflex hip boost through the stance after the reflex swing
-  /// and release it at the next lift-off (see HoldingCpg).
+  /// Hold the reflex hip boost 0.15 s past the CPG's touchdown, so the
+  /// lagging paw lands before it is released (see HoldingCpg).
   bool hold_hip_boost = true;
+  /// The reflex swing's hip amplitude is A + k_rs, whatever the stride
+  /// modulation k_bl bl (see HoldingCpg).
+  bool reflex_ignores_modulation = true;
 };
 
 /// CPG parameters for a GaitSettings.
 inline HoldingCpg::Params cpg_params(const GaitSettings& g) {
   HoldingCpg::Params p;
   p.hold_hip_boost = g.hold_hip_boost;
+  p.reflex_ignores_modulation = g.reflex_ignores_modulation;
   p.period = g.period;
   p.gait = hurdle::Gait::make(g.duty_factor, g.phase_relation);
   p.reference_leg = hurdle::kRightFore;
