@@ -101,6 +101,21 @@ def pick_cell(det, ns, np_, column="o"):
     return best
 
 
+def strongest_obstacle_cell(c, ns, np_):
+    """The cell whose obstacle sightings gave the largest summed nearer-than-expected error."""
+    best, score = None, 0.0
+    for i in range(ns):
+        if f"hit{i}" not in c:
+            break
+        hit = c[f"hit{i}"] > 0
+        for j in range(np_):
+            sel = hit & (c["phase"] == j)
+            sc = float(np.sum(-c[f"d{i}"][sel]))
+            if sc > score:
+                best, score = (i, j), sc
+    return best if best is not None else pick_cell(c, ns, np_, column="hit")
+
+
 def prediction_figure(s, title, d, name, obstacle=None):
     fig, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1, 1]})
     x = s["n"]
@@ -131,7 +146,9 @@ def gain_figure(s, title, d, name, obstacle=None, per_stride=None):
     ax = ax[:, 0]
     x = s["n"]
     ax[0].plot(x, s["d"], "-", lw=0.9, color="tab:orange", label="error d")
-    ax[0].stem(x, s["o"], linefmt="C3-", markerfmt="C3o", basefmt=" ", label="filtered output o")
+    fired = s["o"] != 0
+    if np.any(fired):
+        ax[0].stem(x[fired], s["o"][fired], linefmt="C3-", markerfmt="C3o", basefmt=" ", label="filtered output o")
     if obstacle is not None and np.any(obstacle):
         for xx in x[obstacle > 0]:
             ax[0].axvline(xx, color="0.8", lw=3, zorder=0)
@@ -245,7 +262,7 @@ def stream_figures(d, cell):
     stages = {os.path.basename(f)[6:-4]: read_csv(f) for f in files}
     first = next(iter(stages.values()))
     if cell is None:
-        i, j = pick_cell(first, ns, np_, column="hit")
+        i, j = strongest_obstacle_cell(first, ns, np_)
     else:
         i, j = cell
     changes = []
@@ -280,6 +297,22 @@ def stream_figures(d, cell):
     ax.set_title("Error of each detection stage per stride")
     ax.legend(fontsize=7, ncol=2)
     save(fig, d, "stride_error.png")
+
+    # The error of the cell under every stage, one row each (static vs adaptive at a glance).
+    fig, ax = plt.subplots(len(stages), 1, figsize=(8, 1.25 * len(stages) + 0.8), sharex=True, squeeze=False)
+    for row, (name, c) in enumerate(stages.items()):
+        sel = c["phase"] == j
+        x, dd, hit = c["stride"][sel], c[f"d{i}"][sel], c[f"hit{i}"][sel]
+        for xx in x[hit > 0]:
+            ax[row, 0].axvline(xx, color="0.85", lw=3, zorder=0)
+        ax[row, 0].plot(x, dd, lw=0.9, color="tab:green")
+        ax[row, 0].axhline(0, color="k", lw=0.4)
+        ax[row, 0].set_ylim(-0.25, 0.25)
+        ax[row, 0].text(0.01, 0.92, name, transform=ax[row, 0].transAxes, va="top", fontsize=8)
+        ax[row, 0].tick_params(labelsize=7)
+    ax[0, 0].set_title(f"Error d of {tag} per stage (grey: the obstacle in the ray)", fontsize=9)
+    ax[-1, 0].set_xlabel("stride")
+    save(fig, d, "error_by_stage.png")
 
     for name, c in stages.items():
         s = cell_series(c, i, j, {"y": "y", "h": "h", "d": "d", "o": "o", "b": "b", "mu": "mu", "g": "g", "hit": "hit"})
