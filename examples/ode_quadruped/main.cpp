@@ -51,6 +51,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--out", o.out_dir, "directory for CSV logs");
   app.add_option("--json", o.json_file, "file for the JSON summary");
+  app.add_option("--load", o.load_file,
+                 "trial scenarios: start from this learned state (a hurdle state file written by --save with the "
+                 "same options)");
+  app.add_option("--save", o.save_file, "trial scenarios: write the learned state to this file after the last trial");
   app.add_flag("--no-heading-reset{false}", o.trial.heading_reset, "do not reset the heading at each trial start");
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");

@@ -2,6 +2,8 @@
 /// @file
 /// The scenarios: walk (straight-line check) and learn-fixed (issue 4).
 #include "quadruped/scenario.hpp"
+
+#include <hurdle/io/state_file.hpp>
 #include "quadruped/scenarios_ch5.hpp"
 
 #include <nlohmann/json.hpp>
@@ -18,6 +20,16 @@
 #include <stdexcept>
 
 namespace quadruped {
+
+/// HoldingCpg's configuration in a hurdle state file's parameter fingerprint
+/// (found by argument-dependent lookup; see hurdle/io/state_file.hpp).
+inline void fingerprint_params(hurdle::io::Fingerprint& f, const HoldingCpg::Params& p) {
+  hurdle::io::fingerprint_params(f, static_cast<const hurdle::HopfCpg::Params&>(p));
+  f.tag("HoldingCpg");
+  f.integer(p.hold_hip_boost ? 1 : 0);
+  f.real(p.hold_time);
+  f.integer(p.reflex_ignores_modulation ? 1 : 0);
+}
 
 namespace {
 
@@ -326,6 +338,10 @@ Outcome run_trials(const Options& o, const Plan& plan, std::ostream& out, std::o
   World world(o.world, o.robot, o.range, o.seed);
   const int ns = world.range().count();
   ControllerBrain<Ctrl> brain(controller_params<Ctrl>(o.gait, o.learner, ns, o.trial.reflex_k));
+  if (!o.load_file.empty()) {
+    const hurdle::StateResult loaded = hurdle::load_state_file(brain.controller(), o.load_file);
+    if (!loaded.ok()) throw std::runtime_error(loaded.message);
+  }
   TrialParams tp = o.trial;
   tp.send_signals = o.learn && plan.learn;
   Corridor<ControllerBrain<Ctrl>> corridor(world, brain, tp);
@@ -351,6 +367,10 @@ Outcome run_trials(const Options& o, const Plan& plan, std::ostream& out, std::o
           << (r.cleared ? "" : ", not cleared") << (r.fallen ? ", FELL" : "") << "\n";
     }
     if (r.fallen) break;
+  }
+  if (!o.save_file.empty()) {
+    const hurdle::StateResult saved = hurdle::save_state_file(brain.controller(), o.save_file);
+    if (!saved.ok()) throw std::runtime_error(saved.message);
   }
   const bool fell = corridor.fallen();
   res.timing = corridor.timing();
