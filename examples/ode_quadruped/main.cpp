@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   app.add_option("--dt", o.world.dt, "physics and controller step, s")->capture_default_str();
   app.add_option("--strides", o.strides, "walk: strides to measure")->capture_default_str();
   app.add_option("--aps", o.aps, "learn-many: evenly spaced start positions in [d + L, d + 2L)")->capture_default_str();
+  app.add_option("--phases", o.learner.phases, "n_p, stride phases of the learner's grid")->capture_default_str();
   app.add_option("--period", o.gait.period, "stride period T, s")->capture_default_str();
   app.add_option("--hip-amplitude", o.gait.hip_amplitude, "CPG hip-swing amplitude, rad")->capture_default_str();
   app.add_option("--knee-amplitude", o.gait.knee_amplitude, "CPG knee flexion in swing, rad")->capture_default_str();
