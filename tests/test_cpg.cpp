@@ -16,24 +16,7 @@
 
 #include "support/catch.hpp"
 
-// Counts every global allocation, so the tests can show that the update loop makes none.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-// Out of line: GCC otherwise inlines malloc()/free() into new- and
-// delete-expressions and warns that they do not match each other.
-#if defined(__GNUC__)
-#define HURDLE_TEST_NOINLINE __attribute__((noinline))
-#else
-#define HURDLE_TEST_NOINLINE
-#endif
-HURDLE_TEST_NOINLINE void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-HURDLE_TEST_NOINLINE void operator delete(void* p) noexcept { std::free(p); }
-HURDLE_TEST_NOINLINE void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "support/counting_new.hpp"  // counts every global allocation: the update loop makes none
 
 namespace {
 
@@ -634,7 +617,7 @@ TEST_CASE("step and joint_targets do not allocate", "[cpg][hopf]") {
   StepOverReflex reflex(StepOverReflex::Params{});
   hurdle::Vector q(8);
   (void)cpg.set_gait(Gait::trot());
-  const long before = g_allocations.load();
+  const long before = hurdle_test::allocations.load();
   for (int n = 0; n < 2000; ++n) {
     cpg.step(n % 2 ? 1e-3 : 5e-3);
     cpg.joint_targets(q);
@@ -642,7 +625,7 @@ TEST_CASE("step and joint_targets do not allocate", "[cpg][hopf]") {
     cpg.set_leg_boost(reflex.leg(), b.hip, b.knee);
     cpg.set_stride_modulation(0.01 * (n % 7));
   }
-  CHECK(g_allocations.load() == before);
+  CHECK(hurdle_test::allocations.load() == before);
 }
 
 // ---- the step-over reflex --------------------------------------------------

@@ -132,9 +132,10 @@ TEST_CASE("The incremental inverse Hessian matches a direct inverse", "[predict]
   params.regularization = 0.01;
   Newton newton(shape, params);
   // The same recurrence written on H itself: H <- lambda H + u u^T, then the
-  // cycling regulariser rho e_k e_k^T, k = update count mod 4.
+  // cycling regulariser rho e_k e_k^T, k = update count mod 4, with
+  // rho = delta (1 - lambda^4) / lambda^3 (its floor is then delta).
   Matrix h = Matrix::Identity(4, 4) / params.initial_inverse;
-  const Scalar rho = (1.0 - params.forgetting) * params.regularization * 4.0;
+  const Scalar rho = params.regularization * (1.0 - std::pow(0.9, 4.0)) / std::pow(0.9, 3.0);
   std::mt19937 rng(5);
   for (int n = 0; n < 200; ++n) {
     const Vector u = random_input(rng, 3);
@@ -186,6 +187,33 @@ TEST_CASE("10^6 inverse-Hessian updates at forgetting 0.999 stay finite - symmet
   // Both still predict the target: 0.5 + 0.2 u1.
   newton.predict(0, u, h);
   CHECK(std::abs(h(0) - (0.5 + 0.2 * u(1))) < 0.05);
+}
+
+TEST_CASE("Under strong forgetting the regulariser keeps P near 1 / delta where the data do not excite",
+          "[predict][newton]") {
+  // A repeated input excites one direction only; with lambda = 0.5 the
+  // other eight would wind up as 2^n without the regulariser.
+  const GridShape shape{1, 1, 8};
+  Newton::Params params;  // forgetting 0.5, regularization delta = 1e-3
+  Newton newton(shape, params);
+  Vector u = Vector::Constant(9, 0.3), y = Vector::Constant(1, 0.5), h(1), d(1), mu = Vector::Ones(1);
+  u(0) = 1.0;
+  for (int n = 0; n < 10000; ++n) {
+    newton.observe(0, u);
+    newton.predict(0, u, h);
+    d = y - h;
+    newton.learn(0, u, d, mu);
+  }
+  const Matrix p = newton.inverse_hessian(0);
+  REQUIRE(p.allFinite());
+  // Every diagonal entry of H is >= delta just before its regulariser turn
+  // and at most delta / lambda^8 = 256 delta just after, so the unexcited
+  // part of P lies between 1 / (256 delta) and 1 / delta.
+  Eigen::SelfAdjointEigenSolver<Matrix> solver(p);
+  CHECK(solver.eigenvalues().maxCoeff() <= 1.0 / params.regularization * 1.0001);
+  CHECK(solver.eigenvalues().maxCoeff() >= 1.0 / (256.0 * params.regularization));
+  newton.predict(0, u, h);
+  CHECK(h(0) == hurdle_test::Approx(0.5).margin(1e-9));
 }
 
 TEST_CASE("NLMS with step 1 removes the whole error at the current input", "[predict][nlms]") {

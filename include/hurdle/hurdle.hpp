@@ -25,3 +25,4 @@
 #include "hurdle/cpg/hopf_cpg.hpp"
 #include "hurdle/cpg/reflex.hpp"
 #include "hurdle/learn/stm_map.hpp"
+#include "hurdle/io/state_file.hpp"

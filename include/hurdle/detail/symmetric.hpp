@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
+
 #include "hurdle/types.hpp"
 
 namespace hurdle::detail {
@@ -34,9 +36,8 @@ void forget_and_add(Block&& p, ConstVectorView u, Scalar lambda, VectorView g) n
 
 /// Adds rho e_k e_k^T to H (a rank-1 regulariser on one coordinate):
 /// P <- P - rho c c^T / (1 + rho c_k), c = P e_k.
-/// Cycling k over the coordinates with rho = (1 - lambda) delta n keeps H
-/// near delta I in every direction the data do not excite, so P stays
-/// bounded by about 1 / delta under forgetting (no wind-up).
+/// Cycling k over the n coordinates keeps H >= delta on every diagonal entry
+/// the data do not excite, so P stays bounded under forgetting (no wind-up).
 /// @param c work vector of size n
 template <class Block>
 void add_diagonal_regulariser(Block&& p, Index k, Scalar rho, VectorView c) noexcept {
@@ -44,6 +45,16 @@ void add_diagonal_regulariser(Block&& p, Index k, Scalar rho, VectorView c) noex
   const Index n = p.rows();
   for (Index i = 0; i < n; ++i) c(i) = i <= k ? p(i, k) : p(k, i);
   upper(p).rankUpdate(c, -rho / (1.0 + rho * c(k)));
+}
+
+/// The rho that keeps the floor at delta: coordinate k gets rho once every n
+/// updates and decays by lambda in between, so just before its next turn it
+/// holds rho lambda^(n-1) / (1 - lambda^n); setting that to delta gives
+/// rho = delta (1 - lambda^n) / lambda^(n-1). 0 without forgetting.
+inline Scalar regulariser_size(Scalar delta, Scalar lambda, Index n) noexcept {
+  if (delta <= 0.0 || lambda >= 1.0) return 0.0;
+  const Scalar lambda_n1 = std::pow(lambda, static_cast<Scalar>(n - 1));
+  return delta * (1.0 - lambda_n1 * lambda) / lambda_n1;
 }
 
 }  // namespace hurdle::detail

@@ -36,7 +36,7 @@ class Newton {
     /// P_j at start, p0 I (H_j = I / p0), > 0.
     Scalar initial_inverse = 1e3;
     /// delta >= 0: floor that H_j is kept near under forgetting (cycling
-    /// rank-1 term of size (1 - lambda) delta (n_f + 1)); bounds P_j by ~1/delta.
+    /// rank-1 term, detail::regulariser_size); bounds P_j by about 1/delta.
     Scalar regularization = 1e-3;
     /// eta, the largest rate, > 0 (the dissertation: 1).
     Scalar max_rate = 1.0;
@@ -59,6 +59,7 @@ class Newton {
       inverse_hessians_.middleCols(j * n, n).diagonal().setConstant(params.initial_inverse);
     }
     updates_ = Vector::Zero(shape.phases);
+    regulariser_ = detail::regulariser_size(params.regularization, params.forgetting, n);
     gain_ = Vector::Zero(n);
     work_ = Vector::Zero(n);
     step_ = Vector::Zero(shape.sensors);
@@ -69,9 +70,8 @@ class Newton {
     const Index n = shape_.inputs();
     auto p = inverse_hessians_.middleCols(j * n, n);
     detail::forget_and_add(p, u, params_.forgetting, work_);
-    const Scalar rho = (1.0 - params_.forgetting) * params_.regularization * static_cast<Scalar>(n);
     const auto k = static_cast<Index>(updates_(j)) % n;
-    detail::add_diagonal_regulariser(p, k, rho, work_);
+    detail::add_diagonal_regulariser(p, k, regulariser_, work_);
     updates_(j) += 1.0;
   }
 
@@ -121,6 +121,7 @@ class Newton {
   Matrix weights_;
   Matrix inverse_hessians_;  // (n_f + 1) x (n_f + 1) n_p, upper triangles used
   Vector updates_;           // Hessian updates per phase (a count, kept as Scalar)
+  Scalar regulariser_ = 0;   // rho of the cycling regulariser
   Vector gain_, work_, step_;
 };
 

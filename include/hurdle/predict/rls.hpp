@@ -67,7 +67,7 @@ class Rls {
     detail::forget_and_add(p, u, lambda, gain_);  // gain_ = P_old u
     gain_ /= lambda + u.dot(gain_);               // k = P_new u
     weights_.middleCols(j * shape_.sensors, shape_.sensors).noalias() += gain_ * d.transpose();
-    const Scalar rho = (1.0 - lambda) * params_.regularization * static_cast<Scalar>(n);
+    const Scalar rho = detail::regulariser_size(params_.regularization, lambda, n);
     const auto k = static_cast<Index>(updates_(j)) % n;
     detail::add_diagonal_regulariser(p, k, rho, gain_);
     updates_(j) += 1.0;
