@@ -175,8 +175,9 @@ TEST_CASE("After a gait change the confidence rate readapts within 12 strides - 
   CHECK(nlms.readapt_strides <= 12);
   CHECK(rls.readapt_strides >= 0);
   CHECK(rls.readapt_strides <= 12);
-  // Newton at forgetting 0.5 takes a full step of only 1/2: it readapts, but
-  // more slowly (14-16 strides on this signal).
+  // Newton at forgetting 0.5 takes a full step of only 1/2 at a repeated
+  // input: it readapts more slowly than LMS (11 strides on this signal with
+  // seed 1, 14-16 before the regulariser kept H's floor at delta).
   CHECK(newton.readapt_strides >= 0);
   CHECK(newton.readapt_strides <= 20);
   for (const Outcome* o : {&nlms, &rls, &newton}) CHECK(o->absorbed < 0.1);
