@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "hurdle/detail/power_iteration.hpp"
+#include "hurdle/detail/affine_grid.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -70,7 +71,7 @@ class Lms {
 
   /// h = W_j^T u, the expectations of phase j's n_s cells (Eq. 3.3).
   void predict(Index j, ConstVectorView u, VectorView h) const noexcept {
-    h.noalias() = weights_.middleCols(j * shape_.sensors, shape_.sensors).transpose() * u;
+    detail::affine_predict(weights_, shape_.sensors, j, u, h);
   }
 
   /// One LMS iteration for phase j's cells: W_j += u (mu .* d)^T (Eq. 3.10).

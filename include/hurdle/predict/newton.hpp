@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "hurdle/detail/symmetric.hpp"
+#include "hurdle/detail/affine_grid.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -76,7 +77,7 @@ class Newton {
   }
 
   void predict(Index j, ConstVectorView u, VectorView h) const noexcept {
-    h.noalias() = weights_.middleCols(j * shape_.sensors, shape_.sensors).transpose() * u;
+    detail::affine_predict(weights_, shape_.sensors, j, u, h);
   }
 
   /// W_j += (P_j u)(mu .* d)^T: the Newton step of every cell of phase j.

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "hurdle/detail/affine_grid.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -38,7 +39,7 @@ class Nlms {
   void observe(Index, ConstVectorView) noexcept {}
 
   void predict(Index j, ConstVectorView u, VectorView h) const noexcept {
-    h.noalias() = weights_.middleCols(j * shape_.sensors, shape_.sensors).transpose() * u;
+    detail::affine_predict(weights_, shape_.sensors, j, u, h);
   }
 
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {

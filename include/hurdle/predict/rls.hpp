@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "hurdle/detail/symmetric.hpp"
+#include "hurdle/detail/affine_grid.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -55,7 +56,7 @@ class Rls {
   void observe(Index, ConstVectorView) noexcept {}
 
   void predict(Index j, ConstVectorView u, VectorView h) const noexcept {
-    h.noalias() = weights_.middleCols(j * shape_.sensors, shape_.sensors).transpose() * u;
+    detail::affine_predict(weights_, shape_.sensors, j, u, h);
   }
 
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
