@@ -57,4 +57,18 @@ inline Scalar regulariser_size(Scalar delta, Scalar lambda, Index n) noexcept {
   return delta * (1.0 - lambda_n1 * lambda) / lambda_n1;
 }
 
+/// n_p inverse Hessians side by side, each p0 I: an n x (n n_p) matrix.
+inline Matrix stacked_identities(Index n, Index phases, Scalar p0) {
+  Matrix p = Matrix::Zero(n, n * phases);
+  for (Index j = 0; j < phases; ++j) p.middleCols(j * n, n).diagonal().setConstant(p0);
+  return p;
+}
+
+/// Phase j's inverse Hessian as a full symmetric matrix (allocates; for
+/// inspection, not the loop).
+inline Matrix full_block(const Matrix& stacked, Index j) {
+  const Index n = stacked.rows();
+  return Matrix(upper(stacked.middleCols(j * n, n)));
+}
+
 }  // namespace hurdle::detail

@@ -55,10 +55,7 @@ class Newton {
                     "> 0 and finite", params.max_rate);
     const Index n = shape.inputs();
     weights_ = Matrix::Zero(n, shape.cells());
-    inverse_hessians_ = Matrix::Zero(n, n * shape.phases);
-    for (Index j = 0; j < shape.phases; ++j) {
-      inverse_hessians_.middleCols(j * n, n).diagonal().setConstant(params.initial_inverse);
-    }
+    inverse_hessians_ = detail::stacked_identities(n, shape.phases, params.initial_inverse);
     updates_ = Vector::Zero(shape.phases);
     regulariser_ = detail::regulariser_size(params.regularization, params.forgetting, n);
     gain_ = Vector::Zero(n);
@@ -95,10 +92,7 @@ class Newton {
   const Params& params() const noexcept { return params_; }
 
   /// P_j as a full symmetric matrix (allocates; for inspection, not the loop).
-  Matrix inverse_hessian(Index j) const {
-    const Index n = shape_.inputs();
-    return Matrix(detail::upper(inverse_hessians_.middleCols(j * n, n)));
-  }
+  Matrix inverse_hessian(Index j) const { return detail::full_block(inverse_hessians_, j); }
 
   template <class Visitor>
   void visit_state(Visitor& visit) {

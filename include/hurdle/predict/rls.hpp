@@ -42,10 +42,7 @@ class Rls {
                     ">= 0 and finite", params.regularization);
     const Index n = shape.inputs();
     weights_ = Matrix::Zero(n, shape.cells());
-    inverse_hessians_ = Matrix::Zero(n, n * shape.phases);
-    for (Index j = 0; j < shape.phases; ++j) {
-      inverse_hessians_.middleCols(j * n, n).diagonal().setConstant(params.initial_inverse);
-    }
+    inverse_hessians_ = detail::stacked_identities(n, shape.phases, params.initial_inverse);
     updates_ = Vector::Zero(shape.phases);
     forgetting_ = Vector::Ones(shape.phases);
     gain_ = Vector::Zero(n);
@@ -82,10 +79,7 @@ class Rls {
   /// lambda_j used by phase j's last update.
   const Vector& forgetting() const noexcept { return forgetting_; }
 
-  Matrix inverse_hessian(Index j) const {
-    const Index n = shape_.inputs();
-    return Matrix(detail::upper(inverse_hessians_.middleCols(j * n, n)));
-  }
+  Matrix inverse_hessian(Index j) const { return detail::full_block(inverse_hessians_, j); }
 
   template <class Visitor>
   void visit_state(Visitor& visit) {
