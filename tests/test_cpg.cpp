@@ -612,6 +612,202 @@ TEST_CASE("HopfCpg rejects bad parameters naming them", "[cpg][hopf]") {
                       "duty_factor");
 }
 
+namespace {
+/// The network's right-hand side as DESIGN.md §8 writes it, with atan2, sin
+/// and the logistic's exp on every evaluation (HopfCpg's form before its
+/// coupling was made cheaper): the reference the fast form must match.
+struct ReferenceNetwork {
+  HopfCpg::Params p;
+  Scalar leak = 0;
+
+  explicit ReferenceNetwork(const HopfCpg::Params& params) : p(params) {
+    constexpr int n = 16384;
+    const Scalar h = (kPi / 2) / n;
+    Scalar sum = logistic(0) + logistic(-p.logistic_slope);
+    for (int m = 1; m < n; ++m) sum += (m % 2 ? 4 : 2) * logistic(-p.logistic_slope * std::sin(m * h));
+    leak = 2 * sum * h / 3;
+  }
+  static Scalar logistic(Scalar u) {
+    if (u >= 0) return 1 / (1 + std::exp(-u));
+    const Scalar e = std::exp(u);
+    return e / (1 + e);
+  }
+  static Scalar angle_of(Scalar x, Scalar z) {
+    const Scalar a = std::atan2(z, x);
+    return a < 0 ? a + 2 * kPi : a;
+  }
+  static Scalar phase_of_angle(Scalar a, Scalar duty) {
+    const Scalar phase = a < kPi ? duty * a / kPi : duty + (1 - duty) * (a - kPi) / kPi;
+    return phase < 1 ? phase : 0;
+  }
+  static Scalar angle_of_phase(Scalar phase, Scalar duty) {
+    return phase < duty ? kPi * phase / duty : kPi + kPi * (phase - duty) / (1 - duty);
+  }
+  static Scalar wrap(Scalar u) {
+    u -= std::floor(u);
+    return u < 1 ? u : 0;
+  }
+
+  /// Right-hand side for the filtered duty factor, period and lags in effect.
+  void derivative(const Vector4& x, const Vector4& z, Scalar duty, Scalar period, const Vector4& lag, Vector4& dx,
+                  Vector4& dz) const {
+    Scalar st_rate = 0;
+    Scalar sw_rate = 0;
+    if (p.frequency_switch == hurdle::FrequencySwitch::kArithmetic) {
+      st_rate = kPi / (duty * period);
+      sw_rate = kPi / ((1 - duty) * period);
+    } else {
+      const Scalar c = (2 * duty - 1) * period / (kPi - 2 * leak);
+      const Scalar a = ((1 - duty) * period - c * leak) / kPi;
+      st_rate = a + c;
+      sw_rate = a;
+    }
+    const Scalar k = p.coupling;
+    const bool consistent = p.coupling_form == hurdle::CouplingForm::kPhaseConsistent && k > 0;
+    const bool tangential = p.radius_compensation == hurdle::RadiusCompensation::kTangentialCoupling;
+    const Scalar mu = p.radius_compensation == hurdle::RadiusCompensation::kShiftedLimit ? 1 - 3 * k / p.alpha : 1;
+    Vector4 angle, phase, radius;
+    for (Index j = 0; j < 4; ++j) {
+      angle(j) = angle_of(x(j), z(j));
+      phase(j) = phase_of_angle(angle(j), duty);
+      radius(j) = std::sqrt(x(j) * x(j) + z(j) * z(j));
+    }
+    for (Index i = 0; i < 4; ++i) {
+      const Scalar r2 = x(i) * x(i) + z(i) * z(i);
+      Scalar cx = 0, cz = 0, spin = 0;
+      for (Index j = 0; j < 4; ++j) {
+        if (j == i) continue;
+        if (consistent) {
+          const Scalar target = angle_of_phase(wrap(phase(j) - (lag(i) - lag(j))), duty);
+          if (tangential) {
+            spin += radius(j) * std::sin(target - angle(i));
+          } else {
+            cx += radius(j) * std::cos(target);
+            cz += radius(j) * std::sin(target);
+          }
+        } else {
+          const Scalar theta = -2 * kPi * (lag(i) - lag(j));
+          cx += std::cos(theta) * x(j) - std::sin(theta) * z(j);
+          cz += std::sin(theta) * x(j) + std::cos(theta) * z(j);
+        }
+      }
+      if (consistent && tangential) {
+        spin = radius(i) > 1e-6 ? k * spin / radius(i) : 0;
+      } else if (tangential && r2 > 1e-12) {
+        const Scalar radial = (cx * x(i) + cz * z(i)) / r2;
+        cx -= radial * x(i);
+        cz -= radial * z(i);
+      }
+      const Scalar st = logistic(p.logistic_slope * z(i));
+      const Scalar omega = p.frequency_switch == hurdle::FrequencySwitch::kArithmetic
+                               ? sw_rate + (st_rate - sw_rate) * st
+                               : 1 / (sw_rate + (st_rate - sw_rate) * st);
+      const Scalar grow = p.alpha * (mu - r2);
+      dx(i) = grow * x(i) - (omega + spin) * z(i) + k * cx;
+      dz(i) = grow * z(i) + (omega + spin) * x(i) + k * cz;
+    }
+  }
+
+  /// One tick of RK4 sub-steps from (x, z), as HopfCpg::step splits it.
+  void step(Vector4& x, Vector4& z, Scalar dt, Scalar duty, Scalar period, const Vector4& lag) const {
+    const auto n = static_cast<long>(std::ceil(dt / p.max_substep));
+    const Scalar h = dt / static_cast<Scalar>(n);
+    Vector4 k1x, k1z, k2x, k2z, k3x, k3z, k4x, k4z;
+    for (long s = 0; s < n; ++s) {
+      derivative(x, z, duty, period, lag, k1x, k1z);
+      derivative(x + (h / 2) * k1x, z + (h / 2) * k1z, duty, period, lag, k2x, k2z);
+      derivative(x + (h / 2) * k2x, z + (h / 2) * k2z, duty, period, lag, k3x, k3z);
+      derivative(x + h * k3x, z + h * k3z, duty, period, lag, k4x, k4z);
+      x += (h / 6) * (k1x + 2 * k2x + 2 * k3x + k4x);
+      z += (h / 6) * (k1z + 2 * k2z + 2 * k3z + k4z);
+    }
+  }
+};
+
+/// Largest angle between the legs' oscillator states (rad) and largest radius difference.
+Scalar angle_gap(const Vector4& xa, const Vector4& za, const Vector4& xb, const Vector4& zb) {
+  Scalar gap = 0;
+  for (Index l = 0; l < 4; ++l) {
+    gap = std::max(gap, std::abs(std::atan2(xa(l) * zb(l) - za(l) * xb(l), xa(l) * xb(l) + za(l) * zb(l))));
+    gap = std::max(gap, std::abs(std::hypot(xa(l), za(l)) - std::hypot(xb(l), zb(l))));
+  }
+  return gap;
+}
+}  // namespace
+
+TEST_CASE("the fast coupling (series sin and atan, cached rates) matches the atan2 and sin formula", "[cpg][hopf]") {
+  struct Case {
+    const char* name;
+    HopfCpg::Params p;
+    Scalar dt;
+    bool scrambled;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"walk, defaults, 1 ms", HopfCpg::Params{}, 1e-3, false});
+  cases.push_back({"walk, scrambled start (large phase errors, libm paths)", HopfCpg::Params{}, 1e-3, true});
+  cases.push_back({"walk, 5 ms ticks of 5 sub-steps", HopfCpg::Params{}, 5e-3, true});
+  cases.push_back({"slow walk, 0.5 ms", params_for(Gait::slow_walk()), 5e-4, false});
+  {
+    HopfCpg::Params p;
+    p.max_substep = 0.01;  // stages 10 ms apart: beyond the atan series' bound at times
+    cases.push_back({"walk, 10 ms sub-steps", p, 0.02, true});
+  }
+  {
+    HopfCpg::Params p;
+    p.frequency_switch = hurdle::FrequencySwitch::kArithmetic;
+    p.radius_compensation = hurdle::RadiusCompensation::kShiftedLimit;
+    p.coupling = 1.0;
+    cases.push_back({"arithmetic switch, shifted limit, k = 1", p, 1e-3, true});
+  }
+  {
+    HopfCpg::Params p;
+    p.coupling_form = hurdle::CouplingForm::kConstantAngle;
+    cases.push_back({"constant-angle coupling", p, 1e-3, true});
+  }
+  {
+    HopfCpg::Params p;
+    p.radius_compensation = hurdle::RadiusCompensation::kNone;
+    cases.push_back({"phase-consistent without tangential projection", p, 1e-3, false});
+  }
+  {
+    HopfCpg::Params p;
+    p.logistic_slope = 1000;
+    cases.push_back({"sharp switch, b = 1000", p, 1e-3, false});
+  }
+  for (const Case& c : cases) {
+    INFO(c.name);
+    HopfCpg cpg(c.p);
+    if (c.scrambled) scramble(cpg);
+    const ReferenceNetwork ref(c.p);
+    Vector4 rx = cpg.x();
+    Vector4 rz = cpg.z();
+    Scalar per_tick = 0;
+    Scalar drift = 0;
+    const long ticks = std::lround(20.0 / c.dt);
+    for (long n = 0; n < ticks; ++n) {
+      // A walk -> trot -> walk switch moves beta_d, phi and the lags every tick.
+      if (n == ticks / 4) REQUIRE(cpg.set_gait(Gait::trot()));
+      if (n == ticks / 2) REQUIRE(cpg.set_gait(c.p.gait));
+      Vector4 x = cpg.x();
+      Vector4 z = cpg.z();
+      cpg.step(c.dt);
+      const Scalar duty = cpg.gait().duty_factor;
+      const Vector4 lag = cpg.touchdown_lag();
+      ref.step(x, z, c.dt, duty, cpg.period(), lag);
+      per_tick = std::max(per_tick, angle_gap(x, z, cpg.x(), cpg.z()));
+      ref.step(rx, rz, c.dt, duty, cpg.period(), lag);
+      drift = std::max(drift, angle_gap(rx, rz, cpg.x(), cpg.z()));
+    }
+    // One tick from the same state: rounding only (measured <= 2.3e-16 rad).
+    // 20 s apart: what rounding grows to while locking from a scrambled
+    // start and through two gait switches (measured <= 4e-14 rad at 1-5 ms
+    // sub-steps, 1.5e-12 at 10 ms).
+    INFO("per tick " << per_tick << " rad, 20 s drift " << drift << " rad");
+    CHECK(per_tick < 1e-14);
+    CHECK(drift < 1e-11);
+  }
+}
+
 TEST_CASE("step and joint_targets do not allocate", "[cpg][hopf]") {
   HopfCpg cpg(params_for(Gait::walk()));
   StepOverReflex reflex(StepOverReflex::Params{});

@@ -10,6 +10,7 @@
 
 #include "hurdle/cpg/concept.hpp"
 #include "hurdle/cpg/gait.hpp"
+#include "hurdle/detail/small_angle.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -65,9 +66,12 @@ enum class CouplingForm {
   /// back to an angle A_ij; the coupling is k Σ r_j (cos A_ij, sin A_ij). On
   /// the designed pattern this points exactly at q_i, so the coupling
   /// vanishes there and only corrects deviations: exact lags for any φ, no
-  /// timing distortion. For β_d = 0.5 it equals kConstantAngle. Costs 4
-  /// atan2 and 12 sin per RK4 stage: about 2 µs per 1 ms tick against
-  /// 0.8 µs for kConstantAngle (one core of the development VM).
+  /// timing distortion. For β_d = 0.5 it equals kConstantAngle. Costs one
+  /// atan2 per leg and RK4 sub-step (the stages' angles are the start's plus
+  /// a small-angle series), and 12 sines per stage, taken from their series
+  /// while the phase errors are below 0.5 rad (locked or nearly so) and from
+  /// libm otherwise: 0.5 µs per 1 ms tick when locked (bench
+  /// part/HopfCpg_step, one core of the development VM).
   kPhaseConsistent,
 };
 
@@ -234,20 +238,27 @@ class HopfCpg {
     Scalar omega_st = 0;
     Scalar omega_sw = 0;
     rates(duty_, period_, omega_st, omega_sw);
-    const auto n = static_cast<long>(std::ceil(dt / p_.max_substep));
-    const Scalar h = dt / static_cast<Scalar>(n);
+    const Coupling c = coupling(omega_st, omega_sw);
+    const long n = substeps_;
+    const Scalar h = substep_;
     Vector4 k1x, k1z, k2x, k2z, k3x, k3z, k4x, k4z, tx, tz;
+    Vector4 angle = Vector4::Zero();
     for (long s = 0; s < n; ++s) {
-      derivative(x_, z_, omega_st, omega_sw, k1x, k1z);
+      // The sub-step's start angles: every stage measures its angles from
+      // these (see stage_angles), so the RK4 step takes 4 atan2, not 16.
+      if (c.consistent) {
+        for (Index j = 0; j < kLegCount; ++j) angle(j) = angle_of(x_(j), z_(j));
+      }
+      derivative(x_, z_, angle, c, k1x, k1z);
       tx.noalias() = x_ + (h / 2) * k1x;
       tz.noalias() = z_ + (h / 2) * k1z;
-      derivative(tx, tz, omega_st, omega_sw, k2x, k2z);
+      derivative(tx, tz, stage_angles(tx, tz, angle, c), c, k2x, k2z);
       tx.noalias() = x_ + (h / 2) * k2x;
       tz.noalias() = z_ + (h / 2) * k2z;
-      derivative(tx, tz, omega_st, omega_sw, k3x, k3z);
+      derivative(tx, tz, stage_angles(tx, tz, angle, c), c, k3x, k3z);
       tx.noalias() = x_ + h * k3x;
       tz.noalias() = z_ + h * k3z;
-      derivative(tx, tz, omega_st, omega_sw, k4x, k4z);
+      derivative(tx, tz, stage_angles(tx, tz, angle, c), c, k4x, k4z);
       x_ += (h / 6) * (k1x + 2 * k2x + 2 * k3x + k4x);
       z_ += (h / 6) * (k1z + 2 * k2z + 2 * k3z + k4z);
     }
@@ -455,19 +466,109 @@ class HopfCpg {
     return st > 0 && sw > 0;
   }
 
-  /// Right-hand side of the network (DESIGN.md §8) for state (x, z).
-  void derivative(const Vector4& x, const Vector4& z, Scalar omega_st, Scalar omega_sw, Vector4& dx,
+  /// What derivative() needs besides the state, fixed over one step().
+  struct Coupling {
+    Scalar omega_st = 0;  // the two blended rates of rates()
+    Scalar omega_sw = 0;
+    bool consistent = false;  // CouplingForm::kPhaseConsistent with k > 0
+    bool tangential = false;  // RadiusCompensation::kTangentialCoupling
+    // Slopes of phase_of_angle() and angle_of_phase() for the β_d in effect,
+    // so that the 16 maps of a stage multiply instead of divide.
+    Scalar stance_phase_per_rad = 0;  // β_d / π
+    Scalar swing_phase_per_rad = 0;   // (1 − β_d) / π
+    Scalar stance_rad_per_phase = 0;  // π / β_d
+    Scalar swing_rad_per_phase = 0;   // π / (1 − β_d)
+  };
+
+  Coupling coupling(Scalar omega_st, Scalar omega_sw) const noexcept {
+    Coupling c;
+    c.omega_st = omega_st;
+    c.omega_sw = omega_sw;
+    c.consistent = p_.coupling_form == CouplingForm::kPhaseConsistent && p_.coupling > 0;
+    c.tangential = p_.radius_compensation == RadiusCompensation::kTangentialCoupling;
+    c.stance_phase_per_rad = duty_ / kPi;
+    c.swing_phase_per_rad = (1 - duty_) / kPi;
+    c.stance_rad_per_phase = kPi / duty_;
+    c.swing_rad_per_phase = kPi / (1 - duty_);
+    return c;
+  }
+
+  /// angle_of(x_j, z_j) of an RK4 stage's state (x, z), from the sub-step's
+  /// start state x_, z_ and its angles a0: a0_j plus the angle between the
+  /// two points, atan(cross / dot), by its series while that is below
+  /// detail::kAtanSmallBound (a stage is within ω h of the start: ~0.013 rad
+  /// at 1 ms), else atan2. Equal to atan2's angle up to rounding (~1e-15 rad).
+  Vector4 stage_angles(const Vector4& x, const Vector4& z, const Vector4& a0, const Coupling& c) const noexcept {
+    Vector4 angle = Vector4::Zero();
+    if (!c.consistent) return angle;
+    for (Index j = 0; j < kLegCount; ++j) {
+      const Scalar cross = x_(j) * z(j) - z_(j) * x(j);
+      const Scalar dot = x_(j) * x(j) + z_(j) * z(j);
+      if (dot > 0 && std::abs(cross) <= detail::kAtanSmallBound * dot) {
+        Scalar a = a0(j) + detail::atan_small(cross / dot);
+        if (a < 0) {
+          a += 2 * kPi;
+        } else if (a >= 2 * kPi) {
+          a -= 2 * kPi;
+        }
+        angle(j) = a;
+      } else {
+        angle(j) = angle_of(x(j), z(j));
+      }
+    }
+    return angle;
+  }
+
+  /// sin(target − angle) of the phase-consistent coupling, both in [0, 2π):
+  /// by its series once the difference is wrapped into [−π, π] and small (on
+  /// and near the designed pattern, where the coupling nearly vanishes),
+  /// else libm's sin.
+  static Scalar sin_of_difference(Scalar target, Scalar angle) noexcept {
+    const Scalar delta = target - angle;
+    Scalar wrapped = delta;
+    if (wrapped > kPi) {
+      wrapped -= 2 * kPi;
+    } else if (wrapped < -kPi) {
+      wrapped += 2 * kPi;
+    }
+    return std::abs(wrapped) <= detail::kSinSmallBound ? detail::sin_small(wrapped) : std::sin(delta);
+  }
+
+  /// wrap01(u) for u in (−1, 2), the range of phase_j − (lag_i − lag_j):
+  /// the same subtraction as u − floor(u), without the floor call.
+  static Scalar wrap_shifted(Scalar u) noexcept {
+    if (u < 0) {
+      u += 1;
+    } else if (u >= 1) {
+      u -= 1;
+    }
+    return u < 1 ? u : 0;
+  }
+
+  /// σ(u) as logistic(), but exactly 1 for u >= 40 (1 + e^{−40} rounds to
+  /// 1) and 0 for u <= −40 (σ < 4.3e-18), without an exp call.
+  static Scalar switch_logistic(Scalar u) noexcept {
+    if (u >= 40) return 1;
+    if (u <= -40) return 0;
+    return logistic(u);
+  }
+
+  /// Right-hand side of the network (DESIGN.md §8) for state (x, z) whose
+  /// oscillator angles are `angle` (angle_of(x_j, z_j); read only with the
+  /// phase-consistent coupling).
+  void derivative(const Vector4& x, const Vector4& z, const Vector4& angle, const Coupling& c, Vector4& dx,
                   Vector4& dz) const noexcept {
     const Scalar k = p_.coupling;
-    const bool consistent = p_.coupling_form == CouplingForm::kPhaseConsistent && k > 0;
-    const bool tangential = p_.radius_compensation == RadiusCompensation::kTangentialCoupling;
-    Vector4 angle = Vector4::Zero();
+    const bool consistent = c.consistent;
+    const bool tangential = c.tangential;
     Vector4 phase = Vector4::Zero();
     Vector4 radius = Vector4::Zero();
     if (consistent) {
+      // phase_of_angle(angle(j), duty_), with the slopes precomputed.
       for (Index j = 0; j < kLegCount; ++j) {
-        angle(j) = angle_of(x(j), z(j));
-        phase(j) = phase_of_angle(angle(j), duty_);
+        const Scalar a = angle(j);
+        const Scalar p = a < kPi ? a * c.stance_phase_per_rad : duty_ + (a - kPi) * c.swing_phase_per_rad;
+        phase(j) = p < 1 ? p : 0;
         radius(j) = std::sqrt(x(j) * x(j) + z(j) * z(j));
       }
     }
@@ -483,10 +584,11 @@ class HopfCpg {
         if (consistent) {
           // Where leg i would be on the designed pattern, given leg j: its
           // stride phase lagging j's by lag_i − lag_j, mapped to an angle.
-          const Scalar target = angle_of_phase(wrap01(phase(j) - (lag_(i) - lag_(j))), duty_);
+          const Scalar u = wrap_shifted(phase(j) - (lag_(i) - lag_(j)));
+          const Scalar target = u < duty_ ? u * c.stance_rad_per_phase : kPi + (u - duty_) * c.swing_rad_per_phase;
           if (tangential) {
             // Tangential component of r_j (cos A, sin A) on q_i: one sine, not a cosine and a sine.
-            spin += radius(j) * std::sin(target - angle(i));
+            spin += radius(j) * sin_of_difference(target, angle(i));
           } else {
             cx += radius(j) * std::cos(target);
             cz += radius(j) * std::sin(target);
@@ -505,16 +607,15 @@ class HopfCpg {
         cx -= radial * x(i);
         cz -= radial * z(i);
       }
-      const Scalar st = logistic(p_.logistic_slope * z(i));
+      const Scalar st = switch_logistic(p_.logistic_slope * z(i));
       const Scalar omega = p_.frequency_switch == FrequencySwitch::kArithmetic
-                               ? omega_sw + (omega_st - omega_sw) * st
-                               : 1 / (omega_sw + (omega_st - omega_sw) * st);
+                               ? c.omega_sw + (c.omega_st - c.omega_sw) * st
+                               : 1 / (c.omega_sw + (c.omega_st - c.omega_sw) * st);
       const Scalar grow = p_.alpha * (mu_ - r2);
       dx(i) = grow * x(i) - (omega + spin) * z(i) + k * cx;
       dz(i) = grow * z(i) + (omega + spin) * x(i) + k * cz;
     }
   }
-
 
   /// Recomputes ψ, the touchdown lags, θ_ij and μ from φ in effect.
   void update_coupling() noexcept {
@@ -535,9 +636,20 @@ class HopfCpg {
               : 1;
   }
 
+  /// The filter factors and the sub-step split of a tick of dt, computed
+  /// again only when dt changes (a fixed-rate controller: once).
+  void cache_tick(Scalar dt) noexcept {
+    cached_dt_ = dt;
+    amplitude_factor_ = 1 - std::exp(-dt / p_.amplitude_time_constant);
+    gait_factor_ = 1 - std::exp(-dt / p_.gait_time_constant);
+    substeps_ = static_cast<long>(std::ceil(dt / p_.max_substep));
+    substep_ = dt / static_cast<Scalar>(substeps_);
+  }
+
   void advance_filters(Scalar dt) noexcept {
-    const Scalar aa = 1 - std::exp(-dt / p_.amplitude_time_constant);
-    const Scalar ag = 1 - std::exp(-dt / p_.gait_time_constant);
+    if (dt != cached_dt_) cache_tick(dt);
+    const Scalar aa = amplitude_factor_;
+    const Scalar ag = gait_factor_;
     const Vector4 hip_target = (hip_base_ + hip_boost_).array() + modulation_;
     hip_amp_ += aa * (hip_target.cwiseMax(0) - hip_amp_);
     knee_amp_ += aa * ((knee_base_ + knee_boost_).cwiseMax(0) - knee_amp_);
@@ -582,6 +694,12 @@ class HopfCpg {
   Eigen::Matrix<Scalar, 4, 4> sin_ = Eigen::Matrix<Scalar, 4, 4>::Zero();
   Scalar mu_ = 1;
   Scalar leak_ = 0;  // ε of switch_leak(b), fixed at construction
+  // Workspace derived from the last dt (cache_tick), not state: not visited.
+  Scalar cached_dt_ = 0;
+  Scalar amplitude_factor_ = 0;
+  Scalar gait_factor_ = 0;
+  long substeps_ = 1;
+  Scalar substep_ = 0;
 };
 
 static_assert(is_pattern_generator_v<HopfCpg>, "HopfCpg must model PatternGenerator: see hurdle/cpg/concept.hpp");
