@@ -134,36 +134,67 @@ class StmMap {
     const Scalar span = params_.stm_time_scale * (params_.stm_tau_decay - params_.stm_tau_rise);
     const Scalar k = params_.stm_steepness;
     const Scalar floor = params_.memory_floor;
-    for (Index n = 0; n < shape_.cells(); ++n) {
-      const Scalar o = held_[n];
-      Scalar x_act = act_[n];
-      Scalar x_stm = stm_[n];
-      // A cell at rest stays at rest: nothing to compute for the (usually
-      // many) cells that have seen no detection.
-      if (o == 0 && x_act == 0 && x_stm == 0) continue;
-      x_act = o + (x_act - o) * act_decay_;
-      const Scalar gap = x_act - x_stm;
-      // gap == 0 is a resting memory: x_stm = x_act whatever tau_stm is.
-      if (gap != 0) {
-        const Scalar kd = k * std::abs(gap);
-        Scalar factor;
-        if (kd > saturated_kd) {
-          // 1 / (1 + e^d) is within e^{-40} = 4e-18 of 0 or 1, so tau_stm is
-          // T_s r or T_s D to a relative (D / r) 4e-18: use the cached factor.
-          factor = gap > 0 ? stm_rise_decay_ : stm_fall_decay_;
-        } else {
-          // 1 / (1 + e^d) from z = e^{-|d|} <= 1, so it cannot overflow:
-          // for d >= 0 it is z / (1 + z), for d < 0 it is 1 / (1 + z).
-          const Scalar z = std::exp(-kd);
-          const Scalar logistic = gap >= 0 ? z / (1 + z) : 1 / (1 + z);
-          factor = std::exp(-dt / (rise + span * logistic));
-        }
-        x_stm = x_act + (x_stm - x_act) * factor;
+    // The STM step's e^{-y}, y = dt / tau_stm <= dt / (T_s r): at controller
+    // rates y is small, and the Taylor series of e^{-y} through y^5 (for
+    // y <= 1/512) or y^8 (y <= 1/64) is exact to rounding (the first term
+    // left out is below 8e-20), so the band's cells need one libm exp, not
+    // two. Longer ticks take std::exp.
+    const Scalar y_max = dt / rise;
+    const int series = y_max <= 1.0 / 512 ? 5 : (y_max <= 1.0 / 64 ? 8 : 0);
+    const auto decay = [series](Scalar y) noexcept {
+      if (series == 5) return 1 - y * (1 - y * (1.0 / 2 - y * (1.0 / 6 - y * (1.0 / 24 - y * (1.0 / 120)))));
+      if (series == 8) {
+        const Scalar tail = 1.0 / 720 - y * (1.0 / 5040 - y * (1.0 / 40320));
+        return 1 - y * (1 - y * (1.0 / 2 - y * (1.0 / 6 - y * (1.0 / 24 - y * (1.0 / 120 - y * tail)))));
       }
-      // Below the floor a value is noise: zeroing it lets the cell come to
-      // rest (and never turn subnormal, which is slow on most CPUs).
-      act_[n] = std::abs(x_act) < floor ? Scalar(0) : x_act;
-      stm_[n] = std::abs(x_stm) < floor ? Scalar(0) : x_stm;
+      return std::exp(-y);
+    };
+    // A cell at rest (o, x_act and x_stm all 0) stays at rest: nothing to
+    // compute for the (usually many) cells that have seen no detection. A
+    // sum of magnitudes is 0 exactly when every term is (and NaN for a NaN,
+    // which is not at rest, as with ==), so one branch skips a block of cells.
+    constexpr Index kBlock = 4;
+    const Index cells = shape_.cells();
+    const Scalar* held = held_.data();
+    Scalar* act = act_.data();
+    Scalar* stm = stm_.data();
+    for (Index first = 0; first < cells; first += kBlock) {
+      const Index last = first + kBlock < cells ? first + kBlock : cells;
+      Scalar any = 0;
+      for (Index n = first; n < last; ++n) any += std::abs(held[n]) + std::abs(act[n]) + std::abs(stm[n]);
+      if (any == 0) continue;
+      for (Index n = first; n < last; ++n) {
+        const Scalar o = held[n];
+        Scalar x_act = act[n];
+        Scalar x_stm = stm[n];
+        if (o == 0 && x_act == 0 && x_stm == 0) continue;
+        x_act = o + (x_act - o) * act_decay_;
+        const Scalar gap = x_act - x_stm;
+        // gap == 0 is a resting memory: x_stm = x_act whatever tau_stm is.
+        if (gap != 0) {
+          const Scalar kd = k * std::abs(gap);
+          Scalar factor;
+          if (kd > saturated_kd) {
+            // 1 / (1 + e^d) is within e^{-40} = 4e-18 of 0 or 1, so tau_stm is
+            // T_s r or T_s D to a relative (D / r) 4e-18: use the cached factor.
+            factor = gap > 0 ? stm_rise_decay_ : stm_fall_decay_;
+          } else {
+            // 1 / (1 + e^d) from z = e^{-|d|} <= 1, so it cannot overflow:
+            // for d >= 0 it is z / (1 + z), for d < 0 it is 1 / (1 + z).
+            // dt / tau_stm with the logistic's denominator multiplied out
+            // (one division, not two): tau_stm (1 + z) = T_s (r (1 + z) + (D - r) z)
+            // for d >= 0, T_s (r (1 + z) + (D - r)) for d < 0.
+            const Scalar z = std::exp(-kd);
+            const Scalar one_z = 1 + z;
+            factor = decay(dt * one_z / (rise * one_z + span * (gap >= 0 ? z : Scalar(1))));
+          }
+          x_stm = x_act + (x_stm - x_act) * factor;
+        }
+        // Below the floor a value is noise: zeroing it lets the cell come to
+        // rest (and never turn subnormal, which is slow on most CPUs).
+        act[n] = std::abs(x_act) < floor ? Scalar(0) : x_act;
+        stm[n] = std::abs(x_stm) < floor ? Scalar(0) : x_stm;
+      }
     }
     bl_ = s + (bl_ - s) * bl_decay_;
     cooldown_left_ = cooldown_left_ > dt ? cooldown_left_ - dt : Scalar(0);
