@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
+#include <type_traits>
 #include <vector>
 
 #include "hurdle/controller.hpp"
@@ -200,4 +202,78 @@ TEST_CASE("The reflex can arm from the robot's own detections - without a distan
   }
   CHECK(fired == 5);
   CHECK(c.reflex().fired_count() == 5);
+}
+
+namespace {
+/// A PatternGenerator that records what the controller asks of it: a 1 s
+/// stride of 1000 ticks, the right fore leg in swing for ticks 750..999.
+class SpyCpg {
+ public:
+  struct Params {};
+  explicit SpyCpg(const Params&) {}
+  void step(Scalar) noexcept { ++ticks_; }
+  Scalar stride_phase() const noexcept { return static_cast<Scalar>(ticks_ % 1000) / 1000.0; }
+  bool in_swing(Index leg) const noexcept { return leg == kRightFore && ticks_ % 1000 >= 750; }
+  void joint_targets(VectorView q) const noexcept { q.setZero(); }
+  void set_stride_modulation(Scalar a) noexcept { modulation = a; }
+  void set_leg_boost(Index leg, Scalar hip, Scalar knee) noexcept {
+    boost_leg = leg;
+    hip_boost = hip;
+    knee_boost = knee;
+  }
+  template <class V>
+  void visit_state(V&&) const noexcept {}
+  Scalar modulation = 0, hip_boost = 0, knee_boost = 0;
+  Index boost_leg = -1;
+
+ private:
+  long ticks_ = 0;
+};
+
+/// The boosted leg's total hip amplitude change (modulation + boost) on every
+/// tick of the reflex swing, with the map's output bl held at a known value.
+std::vector<Scalar> reflex_hip_change(bool ignores_modulation) {
+  using Spied = Controller<Lms, ConfidenceRate, GaussianGain, StmMap, SpyCpg>;
+  Spied::Params p;
+  p.reflex.hip_boost = 0.3;
+  p.reflex.knee_boost = 0.5;
+  p.stride_gain = 2.0;
+  p.reflex_ignores_modulation = ignores_modulation;
+  p.map.tau_bl = 1e9;  // bl stays where it is put for the few seconds of this test
+  Spied c(p);
+  // The map's bl, set as a state loader would: k_bl bl = 2 * (-0.04) = -0.08 rad.
+  auto set_bl = [](const char* name, auto& member) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Scalar>) {
+      if (std::string(name) == "bl") member = -0.04;
+    }
+  };
+  c.visit_state(set_bl);
+  Vector f = Vector::Zero(8), r = Vector::Constant(10, 300.0), q = Vector::Zero(8);
+  TickInput in;
+  in.stride_length = 0.1;
+  std::vector<Scalar> change;
+  for (int t = 0; t < 2000; ++t) {
+    in.obstacle_distance = 0.05;  // inside 1.3 L: armed at once, boosts the first full swing
+    REQUIRE(c.tick(f, r, in, q).status == TickStatus::ok);
+    if (c.reflex().active()) {
+      CHECK(c.cpg().boost_leg == kRightFore);
+      CHECK(c.cpg().knee_boost == 0.5);
+      change.push_back(c.cpg().modulation + c.cpg().hip_boost);
+    }
+  }
+  return change;
+}
+}  // namespace
+
+TEST_CASE("reflex_ignores_modulation: the reflex swing's hip amplitude is A + k_rs whatever bl is",
+          "[controller][reflex]") {
+  // The spy's first swing starts at tick 750 (1-based tick 750 is in swing
+  // after the controller's step): 250 ticks of boost.
+  const auto fixed = reflex_hip_change(true);
+  REQUIRE(fixed.size() == 250);
+  for (Scalar v : fixed) CHECK(v == hurdle_test::Approx(0.3).margin(1e-12));
+  // The dissertation's composition: A + k_bl bl + k_rs = A - 0.08 + 0.3.
+  const auto added = reflex_hip_change(false);
+  REQUIRE(added.size() == 250);
+  for (Scalar v : added) CHECK(v == hurdle_test::Approx(0.3 - 0.08).margin(1e-9));
 }

@@ -996,3 +996,64 @@ TEST_CASE("StepOverReflex rejects bad parameters naming them", "[cpg][reflex]") 
   expect_config_error(with([](StepOverReflex::Params& p) { p.knee_boost = std::nan(""); }), "knee_boost");
   expect_config_error(with([](StepOverReflex::Params& p) { p.cooldown = -1; }), "cooldown");
 }
+
+TEST_CASE("reflex hip_hold: the hip boost outlasts the touchdown - the knee's does not", "[cpg][reflex]") {
+  StepOverReflex::Params p;
+  p.hip_boost = 0.3;
+  p.knee_boost = 0.5;
+  p.cooldown = 0.5;
+  const Scalar dt = 1e-3;
+  const Scalar L = 0.1;
+
+  SECTION("held for hip_hold after the touchdown") {
+    p.hip_hold = 0.0245;  // 25 ticks (not a whole number of them), shorter than the 30-tick stance
+    StepOverReflex r(p);
+    std::vector<long> knee, hip_only;
+    for (long t = 0; t < 120; ++t) {
+      const hurdle::ReflexBoost b = r.update(dt, t >= 5 ? 0.05 : 1.0, L, synthetic_swing(t));
+      if (b.knee != 0) knee.push_back(t);
+      if (b.hip != 0 && b.knee == 0) {
+        CHECK(b.hip == 0.3);
+        hip_only.push_back(t);
+      }
+    }
+    // Swing 30..39 boosted in full; touchdown at 40, from where the hip alone
+    // is held while 0.0245 s - k dt > 0: ticks 40..64 (25 ticks).
+    std::vector<long> swing, hold;
+    for (long t = 30; t < 40; ++t) swing.push_back(t);
+    for (long t = 40; t < 65; ++t) hold.push_back(t);
+    CHECK(knee == swing);
+    CHECK(hip_only.size() == hold.size());
+    CHECK(hip_only.front() == 40);
+    CHECK(hip_only.back() == hold.back());
+    CHECK(r.state() == StepOverReflex::State::kIdle);
+    CHECK_FALSE(r.holding());
+  }
+  SECTION("a hold longer than the stance ends at the next lift-off") {
+    p.hip_hold = 1.0;
+    StepOverReflex r(p);
+    long last_hip = -1;
+    for (long t = 0; t < 110; ++t) {
+      const hurdle::ReflexBoost b = r.update(dt, t >= 5 && t < 20 ? 0.05 : std::nan(""), L, synthetic_swing(t));
+      if (b.hip != 0) last_hip = t;
+    }
+    // Stance 40..69, next lift-off at 70: the hold covers 40..69 only.
+    CHECK(last_hip == 69);
+    CHECK(r.fired_count() == 1);
+  }
+  SECTION("the default, 0, releases at the touchdown") {
+    StepOverReflex r(p);
+    long last_hip = -1;
+    for (long t = 0; t < 120; ++t) {
+      const hurdle::ReflexBoost b = r.update(dt, t >= 5 ? 0.05 : 1.0, L, synthetic_swing(t));
+      if (b.hip != 0) last_hip = t;
+    }
+    CHECK(last_hip == 39);
+  }
+  SECTION("a negative or non-finite hold is refused") {
+    p.hip_hold = -0.1;
+    expect_config_error([&] { StepOverReflex r(p); }, "hip_hold");
+    p.hip_hold = std::nan("");
+    expect_config_error([&] { StepOverReflex r(p); }, "hip_hold");
+  }
+}

@@ -168,8 +168,8 @@ void check_round_trip_and_continue() {
 }  // namespace
 
 namespace user {
-/// A CPG policy of one's own, with its own Params (derived from HopfCpg's, as
-/// in the ODE example's HoldingCpg): it needs a fingerprint_params overload,
+/// A CPG policy of one's own, with its own Params (derived from HopfCpg's):
+/// it needs a fingerprint_params overload,
 /// found by argument-dependent lookup.
 class SlowCpg {
  public:

@@ -242,6 +242,73 @@ TEST_CASE("hand-computed weight updates (3.28) and per-phase normalisation", "[l
   CHECK(w[3] == Approx(0.999994).epsilon(1e-6));
 }
 
+TEST_CASE("weight norm range: the floor keeps one-shot learning - the cap lets repeated signals grow w_j",
+          "[learn][weights]") {
+  StmMap::Params p;
+  p.alpha_stm = 0.5;
+  p.c = 0.1;
+  p.cooldown = 0;
+  p.max_weight_norm = 2;
+  StmMap m(GridShape{2, 1, 0}, p);
+  set_member(m, "memory", vec({0.4, 0.2}));
+  const Vector& w = m.weights();
+
+  // +1 from w = 0: dw = x c alpha = (0.02, 0.01), norm 0.0224 < 1: raised
+  // to the floor, (2, 1) / sqrt(5), exactly as with unit normalisation.
+  REQUIRE(m.learn(+1));
+  CHECK(w[0] == Approx(2 / std::sqrt(5.0)));
+  CHECK(w[1] == Approx(1 / std::sqrt(5.0)));
+  // +1 again: w0 = 0.894427 + 0.4 (0.994427) 0.5 = 1.093313, w1 = 0.447214 +
+  // 0.2 (0.547214) 0.5 = 0.501935, norm 1.203026 in [1, 2]: kept, the
+  // response to this memory grows (unit norm would rescale it back to 1).
+  REQUIRE(m.learn(+1));
+  CHECK(w[0] == Approx(1.093313).epsilon(1e-5));
+  CHECK(w[1] == Approx(0.501935).epsilon(1e-5));
+  CHECK(m.synapse(0) == Approx(1.093313 * 0.4 + 0.501935 * 0.2).epsilon(1e-5));
+  // Two more: norms 1.445734, 1.736069; the fifth would reach 2.1346 and is
+  // capped at 2, (1.883348, 0.673052) (worked by hand from (3.28)).
+  REQUIRE(m.learn(+1));
+  CHECK(w.norm() == Approx(1.445734).epsilon(1e-5));
+  REQUIRE(m.learn(+1));
+  CHECK(w.norm() == Approx(1.736069).epsilon(1e-5));
+  REQUIRE(m.learn(+1));
+  CHECK(w.norm() == Approx(2.0));
+  CHECK(w[0] == Approx(1.883348).epsilon(1e-5));
+  CHECK(w[1] == Approx(0.673052).epsilon(1e-5));
+  // -1 signals shrink it again: 1.601601, 1.282271, 1.026146, then 0.820546, below the
+  // floor and raised back to norm 1.
+  REQUIRE(m.learn(-1));
+  CHECK(w.norm() == Approx(1.601601).epsilon(1e-5));
+  for (int k = 0; k < 3; ++k) REQUIRE(m.learn(-1));
+  CHECK(w.norm() == Approx(1.0));
+  CHECK(w[0] > 0);
+  CHECK(w[1] > 0);
+}
+
+TEST_CASE("weight norm range: min > 1 scales the first signal up - bad ranges are refused", "[learn][weights]") {
+  StmMap::Params p;
+  p.min_weight_norm = 3;
+  p.max_weight_norm = 3;
+  p.cooldown = 0;
+  StmMap m(GridShape{2, 1, 0}, p);
+  set_member(m, "memory", vec({0.3, 0.4}));
+  REQUIRE(m.learn(-1));
+  // Any first signal is parallel to the memory: -(0.3, 0.4) / 0.5 * 3.
+  CHECK(m.weights()[0] == Approx(-1.8));
+  CHECK(m.weights()[1] == Approx(-2.4));
+  CHECK(m.synapse(0) == Approx(-1.8 * 0.3 - 2.4 * 0.4));
+
+  StmMap::Params bad;
+  bad.max_weight_norm = 0.5;
+  CHECK(mentions(config_message(bad), "max_weight_norm", ">= min_weight_norm"));
+  bad = StmMap::Params{};
+  bad.min_weight_norm = 0;
+  CHECK(mentions(config_message(bad), "min_weight_norm", "> 0"));
+  bad = StmMap::Params{};
+  bad.max_weight_norm = std::numeric_limits<Scalar>::infinity();
+  CHECK(mentions(config_message(bad), "max_weight_norm", "finite"));
+}
+
 TEST_CASE("end to end: a held pattern is learned and bl converges to s_j with tau_bl (3.30)", "[learn][bl]") {
   StmMap::Params p;
   p.tau_act = 0.01;

@@ -34,13 +34,22 @@ int main(int argc, char** argv) {
   app.add_option("--reflex-knee", o.gait.reflex_knee, "reflex extra knee amplitude k_rk, rad")->capture_default_str();
   app.add_option("--stride-gain", o.learner.stride_gain, "k_bl, rad of hip amplitude per unit of bl")
       ->capture_default_str();
+  app.add_option("--alpha-stm", o.learner.alpha_stm, "alpha_stm of Eq. 3.28, the size of one learning step")
+      ->capture_default_str();
+  app.add_option("--max-weight-norm", o.learner.max_weight_norm,
+                 "cap on each phase's weight norm ||w_j||; 1 is the dissertation's unit norm, more lets repeated "
+                 "signals grow the response")
+      ->capture_default_str();
   app.add_option("--threshold", o.learner.threshold, "detection threshold (Eq. 3.21), normalised units")
       ->capture_default_str();
   app.add_flag("--no-learning{false}", o.learn, "baseline: record the learning signals but do not learn");
-  app.add_flag("--release-at-touchdown{false}", o.gait.hold_hip_boost,
-               "release the reflex hip boost at the CPG's touchdown, as the library's reflex does");
+  app.add_option("--reflex-hip-hold", o.gait.reflex_hip_hold,
+                 "s the reflex hip boost outlasts the CPG's touchdown (0: released at touchdown, the library's "
+                 "default)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--reflex-with-modulation{false}", o.gait.reflex_ignores_modulation,
-               "the reflex swing's hip amplitude includes the stride modulation, as in the library");
+               "the reflex swing's hip amplitude includes the stride modulation (the library's default)");
   app.add_option("--servo-speed", o.robot.servo_max_speed, "servo speed limit, rad/s")->capture_default_str();
   app.add_option("--servo-gain", o.robot.servo_gain, "servo gain K, 1/s")->capture_default_str();
   app.add_option("--friction", o.world.friction, "Coulomb friction of the paws")->capture_default_str();

@@ -21,16 +21,6 @@
 
 namespace quadruped {
 
-/// HoldingCpg's configuration in a hurdle state file's parameter fingerprint
-/// (found by argument-dependent lookup; see hurdle/io/state_file.hpp).
-inline void fingerprint_params(hurdle::io::Fingerprint& f, const HoldingCpg::Params& p) {
-  hurdle::io::fingerprint_params(f, static_cast<const hurdle::HopfCpg::Params&>(p));
-  f.tag("HoldingCpg");
-  f.integer(p.hold_hip_boost ? 1 : 0);
-  f.real(p.hold_time);
-  f.integer(p.reflex_ignores_modulation ? 1 : 0);
-}
-
 namespace {
 
 /// Watches the torso for a fall and the extremes of its attitude.
@@ -450,10 +440,10 @@ Outcome dispatch_gain(const Options& o, const Plan& plan, std::ostream& out, std
   using hurdle::ConfidenceRate;
   using hurdle::StmMap;
   if (o.gain == "gaussian")
-    return run_trials<hurdle::Controller<Predictor, ConfidenceRate, hurdle::GaussianGain, StmMap, HoldingCpg>>(
+    return run_trials<hurdle::Controller<Predictor, ConfidenceRate, hurdle::GaussianGain, StmMap, hurdle::HopfCpg>>(
         o, plan, out, err);
   if (o.gain == "confidence")
-    return run_trials<hurdle::Controller<Predictor, ConfidenceRate, hurdle::ConfidenceGain, StmMap, HoldingCpg>>(
+    return run_trials<hurdle::Controller<Predictor, ConfidenceRate, hurdle::ConfidenceGain, StmMap, hurdle::HopfCpg>>(
         o, plan, out, err);
   throw std::invalid_argument("unknown --gain '" + o.gain + "' (gaussian, confidence)");
 }

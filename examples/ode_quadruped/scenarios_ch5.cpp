@@ -301,7 +301,7 @@ struct StreamRun {
 /// feeds each completed phase to every stage.
 StreamRun run_stream(const Options& o, const StreamPlan& plan, std::vector<std::unique_ptr<SideStage>>& stages,
                      std::ostream& err) {
-  using Ctrl = hurdle::Controller<hurdle::Lms, hurdle::ConfidenceRate, hurdle::GaussianGain, hurdle::StmMap, HoldingCpg>;
+  using Ctrl = hurdle::Controller<hurdle::Lms, hurdle::ConfidenceRate, hurdle::GaussianGain, hurdle::StmMap, hurdle::HopfCpg>;
   World world(o.world, o.robot, o.range, o.seed);
   const int ns = world.range().count();
   NoReflexBrain<Ctrl> brain(controller_params<Ctrl>(o.gait, o.learner, ns, o.trial.reflex_k));
@@ -316,7 +316,7 @@ StreamRun run_stream(const Options& o, const StreamPlan& plan, std::vector<std::
   auto on_new_stride = [&](int k) {
     if (plan.gait) {
       if (const char* g = plan.gait(k); g != nullptr && obs.gait != g) {
-        if (!brain.inner().controller().cpg().hopf().set_gait(gait_named(g))) throw std::runtime_error("set_gait");
+        if (!brain.inner().controller().cpg().set_gait(gait_named(g))) throw std::runtime_error("set_gait");
         obs.gait = g;
         run.switches.emplace_back(k, g);
         if (o.progress) err << "  stride " << k << ": gait -> " << g << "\n";

@@ -105,6 +105,15 @@ class Controller {
     /// paw by a fraction of a stride: 2 rad gives ~0.1 rad on a 0.3 rad
     /// hip amplitude. Robot-specific; the dissertation's 200 is in its units.
     Scalar stride_gain = 2.0;
+    /// true: while the reflex boosts the stepping leg's hip (its swing and
+    /// StepOverReflex::Params::hip_hold), that leg's hip amplitude is
+    /// A + k_rs whatever the stride modulation k_bl bl is: the reflex is a
+    /// fixed motion and the modulation only shapes the approach. false (the
+    /// dissertation's): A + k_bl bl + k_rs. Why true helps: a shortening
+    /// learned on the approach is still active, through the STM, when the
+    /// reflex fires and would shorten the step over by about as much as the
+    /// learning moved the paw (the ODE example: ~1.5 cm of a 7 cm stride).
+    bool reflex_ignores_modulation = false;
     /// L, m, used when a tick gives no stride length, > 0.
     Scalar stride_length = 0.07;
     /// Longest accepted tick, s, > 0.
@@ -180,7 +189,8 @@ class Controller {
 
     const Index phase_now = current_phase();
     (void)map_.integrate(phase_now, in.dt);
-    cpg_.set_stride_modulation(params_.stride_gain * map_.output());
+    const Scalar modulation = params_.stride_gain * map_.output();
+    cpg_.set_stride_modulation(modulation);
 
     const Scalar stride = std::isfinite(in.stride_length) ? in.stride_length : params_.stride_length;
     const Scalar distance = params_.reflex_trigger == ReflexTrigger::detection
@@ -188,7 +198,10 @@ class Controller {
                                 : in.obstacle_distance;
     cpg_.step(in.dt);
     const ReflexBoost boost = reflex_.update(in.dt, distance, stride, cpg_.in_swing(reflex_.leg()));
-    cpg_.set_leg_boost(reflex_.leg(), boost.hip, boost.knee);
+    // The CPG adds the boost to A + modulation: taking the modulation out of
+    // the boost leaves the boosted leg at A + k_rs.
+    const bool fixed_reflex = params_.reflex_ignores_modulation && boost.hip > 0;
+    cpg_.set_leg_boost(reflex_.leg(), fixed_reflex ? boost.hip - modulation : boost.hip, boost.knee);
     cpg_.joint_targets(targets_);
     joint_targets = targets_;
     return result;

@@ -32,6 +32,8 @@ struct LearnerSettings {
   int warmup_iterations = 30;     ///< phase iterations before detections count
   bool nearer_only = true;        ///< only nearer-than-expected errors are detections
   double reflex_cooldown = 2.0;   ///< s
+  double alpha_stm = 5.0;         ///< alpha_stm of (3.28)
+  double max_weight_norm = 1.0;   ///< cap on ||w_j|| (1: the dissertation's unit norm)
 };
 
 /// Controller parameters for this robot.
@@ -50,13 +52,12 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.detection.warmup_iterations = ls.warmup_iterations;
   p.detection.polarity = ls.nearer_only ? hurdle::Polarity::nearer : hurdle::Polarity::both;
   p.cpg = cpg_params(gait);
-  p.reflex.leg = hurdle::kRightFore;
-  p.reflex.distance_factor = reflex_k;
-  p.reflex.hip_boost = gait.reflex_hip;
-  p.reflex.knee_boost = gait.reflex_knee;
-  p.reflex.cooldown = ls.reflex_cooldown;
+  p.reflex = reflex_params(gait, reflex_k, ls.reflex_cooldown);
+  p.reflex_ignores_modulation = gait.reflex_ignores_modulation;
   p.reflex_trigger = hurdle::ReflexTrigger::distance;
   p.stride_gain = ls.stride_gain;
+  p.map.alpha_stm = ls.alpha_stm;
+  p.map.max_weight_norm = ls.max_weight_norm;
   return p;
 }
 

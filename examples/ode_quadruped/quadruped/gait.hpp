@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: MIT
 /// @file
-/// The robot's walk (CPG settings) and a brain that only walks: HopfCpg plus the reflex.
+/// The robot's walk (CPG settings) and a brain that only walks: HopfCpg plus the library's StepOverReflex.
 #pragma once
 
 #include <hurdle/cpg/hopf_cpg.hpp>
-
-#include "quadruped/holding_cpg.hpp"
+#include <hurdle/cpg/reflex.hpp>
 
 #include <array>
 #include <limits>
@@ -31,19 +30,20 @@ struct GaitSettings {
   /// Step-over reflex (k_rs, k_rk): extra hip and knee amplitude for one swing.
   double reflex_hip = 0.35;
   double reflex_knee = 1.0;
-  /// Hold the reflex hip boost 0.15 s past the CPG's touchdown, so the
-  /// lagging paw lands before it is released (see HoldingCpg).
-  bool hold_hip_boost = true;
+  /// s the reflex hip boost outlasts the CPG's touchdown
+  /// (hurdle::StepOverReflex::Params::hip_hold): the servos lag the CPG by
+  /// 30-60 ms, so the paw is still in the air at the far end of its swing
+  /// when the CPG touches down; released there, it is pulled back ~3 cm onto
+  /// the obstacle's far edge. 0 releases it at the CPG's touchdown.
+  double reflex_hip_hold = 0.15;
   /// The reflex swing's hip amplitude is A + k_rs, whatever the stride
-  /// modulation k_bl bl (see HoldingCpg).
+  /// modulation k_bl bl (hurdle::Controller::Params::reflex_ignores_modulation).
   bool reflex_ignores_modulation = true;
 };
 
 /// CPG parameters for a GaitSettings.
-inline HoldingCpg::Params cpg_params(const GaitSettings& g) {
-  HoldingCpg::Params p;
-  p.hold_hip_boost = g.hold_hip_boost;
-  p.reflex_ignores_modulation = g.reflex_ignores_modulation;
+inline hurdle::HopfCpg::Params cpg_params(const GaitSettings& g) {
+  hurdle::HopfCpg::Params p;
   p.period = g.period;
   p.gait = hurdle::Gait::make(g.duty_factor, g.phase_relation);
   p.reference_leg = hurdle::kRightFore;
@@ -54,27 +54,32 @@ inline HoldingCpg::Params cpg_params(const GaitSettings& g) {
   return p;
 }
 
-/// A brain that walks with the CPG and fires the step-over reflex from the
-/// true distance, but learns nothing: for the walking checks and as the
-/// baseline of the learning runs.
+/// The step-over reflex of the fore-right leg for a GaitSettings.
+inline hurdle::StepOverReflex::Params reflex_params(const GaitSettings& g, double reflex_k, double cooldown) {
+  hurdle::StepOverReflex::Params p;
+  p.leg = hurdle::kRightFore;
+  p.distance_factor = reflex_k;
+  p.hip_boost = g.reflex_hip;
+  p.knee_boost = g.reflex_knee;
+  p.cooldown = cooldown;
+  p.hip_hold = g.reflex_hip_hold;
+  return p;
+}
+
+/// A brain that walks with the CPG and fires the library's step-over reflex
+/// from the true distance, but learns nothing: for the walking checks and as
+/// the baseline of the learning runs.
 class CpgBrain {
  public:
-  CpgBrain(const GaitSettings& gait, double reflex_k) : g_(gait), k_(reflex_k), cpg_(cpg_params(gait)) {}
+  CpgBrain(const GaitSettings& gait, double reflex_k)
+      : cpg_(cpg_params(gait)), reflex_(reflex_params(gait, reflex_k, 2.0)) {}
 
   void tick(const SensorFrame& s, double dt, std::array<double, 8>& q) {
-    const bool swing = cpg_.in_swing(hurdle::kRightFore);
-    if (!swing && s.obstacle_distance < k_ * stride_) armed_ = true;
-    if (swing && !was_swing_ && armed_) {
-      cpg_.set_leg_boost(hurdle::kRightFore, g_.reflex_hip, g_.reflex_knee);
-      armed_ = false;
-      boosted_ = true;
-    }
-    if (!swing && was_swing_) {
-      cpg_.set_leg_boost(hurdle::kRightFore, 0, 0);
-      boosted_ = false;
-    }
-    was_swing_ = swing;
     cpg_.step(dt);
+    const double distance =
+        std::isfinite(s.obstacle_distance) ? s.obstacle_distance : std::numeric_limits<double>::quiet_NaN();
+    const hurdle::ReflexBoost b = reflex_.update(dt, distance, stride_, cpg_.in_swing(reflex_.leg()));
+    cpg_.set_leg_boost(reflex_.leg(), b.hip, b.knee);
     Eigen::Matrix<double, 8, 1> out;
     cpg_.joint_targets(out);
     for (int k = 0; k < 8; ++k) q[k] = out(k);
@@ -84,17 +89,15 @@ class CpgBrain {
   bool learning_signal(int) { return false; }
   double bl() const { return 0.0; }
   void set_stride_reference(double L) { stride_ = L; }
-  HoldingCpg& cpg() { return cpg_; }
-  /// Makes the next swing of the fore-right leg a reflex swing (clearance checks).
-  void force_reflex() { armed_ = true; }
-  bool reflex_active() const { return boosted_; }
+  hurdle::HopfCpg& cpg() { return cpg_; }
+  /// Makes the next full swing of the fore-right leg a reflex swing (clearance checks).
+  void force_reflex() { (void)reflex_.arm_from_detection(); }
+  bool reflex_active() const { return reflex_.active(); }
 
  private:
-  GaitSettings g_;
-  double k_;
-  HoldingCpg cpg_;
+  hurdle::HopfCpg cpg_;
+  hurdle::StepOverReflex reflex_;
   double stride_ = 0.07;
-  bool armed_ = false, was_swing_ = false, boosted_ = false;
 };
 
 }  // namespace quadruped

@@ -37,6 +37,9 @@ struct ReflexBoost {
 ///   fired_count() counts activations.
 /// - on touchdown the boost is released and the cool-down starts: no trigger
 ///   is accepted for `cooldown` seconds, so one obstacle gives one reflex.
+///   With `hip_hold` > 0 the hip boost (not the knee's) outlasts that
+///   touchdown by up to hip_hold seconds, ended early by the leg's next
+///   lift-off (the state is already idle; holding() says so).
 ///
 /// Pass the result to cpg.set_leg_boost(leg(), b.hip, b.knee) every tick;
 /// the CPG low-passes it (HopfCpg: τ_a) so the set-points do not jump.
@@ -52,6 +55,15 @@ class StepOverReflex {
     Scalar hip_boost = 0.2;   ///< k_rs, extra hip-swing amplitude in the reflex swing, rad, >= 0
     Scalar knee_boost = 0.4;  ///< k_rk, extra knee amplitude in the reflex swing, rad, >= 0
     Scalar cooldown = 2.0;    ///< s after the reflex swing during which no trigger is accepted, >= 0
+    /// s the hip boost outlasts the CPG's touchdown that ends the reflex
+    /// swing, >= 0; 0 (the dissertation's) releases it at that touchdown.
+    /// Why hold it: position servos lag the CPG by tens of ms, so the CPG's
+    /// touchdown comes while the paw is still in the air at the far end of
+    /// its long swing, and dropping the hip amplitude there pulls the paw
+    /// back onto the obstacle's far edge. Hold it until the paw is down
+    /// (the ODE example: 0.15 s for a 30-60 ms lag); much longer and the
+    /// planted leg is swept back by the whole boost at the next lift-off.
+    Scalar hip_hold = 0.0;
   };
 
   enum class State { kIdle, kArmed, kActive };
@@ -68,6 +80,8 @@ class StepOverReflex {
                     p_.knee_boost);
     detail::require(p_.cooldown >= 0 && std::isfinite(p_.cooldown), where, "cooldown", ">= 0 s and finite",
                     p_.cooldown);
+    detail::require(p_.hip_hold >= 0 && std::isfinite(p_.hip_hold), where, "hip_hold", ">= 0 s and finite",
+                    p_.hip_hold);
   }
 
   /// Advances the reflex by one tick of dt (s) and returns the boost for this tick.
@@ -75,7 +89,10 @@ class StepOverReflex {
   /// @param stride_length  L, the usual stride length, same unit, > 0
   /// @param leg_in_swing   the CPG's in_swing(leg()) after this tick's step
   ReflexBoost update(Scalar dt, Scalar distance, Scalar stride_length, bool leg_in_swing) noexcept {
-    if (dt > 0 && std::isfinite(dt)) cooldown_left_ = cooldown_left_ > dt ? cooldown_left_ - dt : 0;
+    if (dt > 0 && std::isfinite(dt)) {
+      cooldown_left_ = cooldown_left_ > dt ? cooldown_left_ - dt : 0;
+      hold_left_ = hold_left_ > dt ? hold_left_ - dt : 0;
+    }
     if (state_ == State::kIdle && distance >= 0 && stride_length > 0 &&
         distance < p_.distance_factor * stride_length) {
       arm();
@@ -83,24 +100,28 @@ class StepOverReflex {
     const bool lift_off = leg_in_swing && !was_in_swing_;
     const bool touch_down = !leg_in_swing && was_in_swing_;
     was_in_swing_ = leg_in_swing;
+    if (lift_off) hold_left_ = 0;
     if (state_ == State::kArmed && lift_off) {
       state_ = State::kActive;
       ++fired_;
     } else if (state_ == State::kActive && touch_down) {
       state_ = State::kIdle;
       cooldown_left_ = p_.cooldown;
+      hold_left_ = p_.hip_hold;
     }
-    return state_ == State::kActive ? ReflexBoost{p_.hip_boost, p_.knee_boost} : ReflexBoost{};
+    if (state_ == State::kActive) return ReflexBoost{p_.hip_boost, p_.knee_boost};
+    return holding() ? ReflexBoost{p_.hip_boost, 0} : ReflexBoost{};
   }
 
   /// Arms the reflex from the robot's own detections; ignored unless idle and
   /// out of cool-down. Returns true if it armed.
   bool arm_from_detection() noexcept { return arm(); }
 
-  /// Back to idle with no cool-down; fired_count() is kept.
+  /// Back to idle with no cool-down and no hold; fired_count() is kept.
   void reset() noexcept {
     state_ = State::kIdle;
     cooldown_left_ = 0;
+    hold_left_ = 0;
     was_in_swing_ = true;
   }
 
@@ -109,6 +130,8 @@ class StepOverReflex {
   bool armed() const noexcept { return state_ == State::kArmed; }
   /// In the boosted swing.
   bool active() const noexcept { return state_ == State::kActive; }
+  /// After the reflex swing, the hip boost is still held (Params::hip_hold).
+  bool holding() const noexcept { return hold_left_ > 0; }
   /// Seconds of cool-down left, >= 0.
   Scalar cooldown_left() const noexcept { return cooldown_left_; }
   /// Number of boosted swings so far.
@@ -116,12 +139,13 @@ class StepOverReflex {
   Index leg() const noexcept { return p_.leg; }
   const Params& params() const noexcept { return p_; }
 
-  /// Calls v("name", member) for the reflex's state (state, cool-down left,
-  /// last swing flag, activation count), e.g. for hurdle/io/state_file.hpp.
+  /// Calls v("name", member) for the reflex's state (state, cool-down and
+  /// hold left, last swing flag, activation count), e.g. for hurdle/io/state_file.hpp.
   template <class V>
   void visit_state(V&& v) {
     v("reflex.state", state_);
     v("reflex.cooldown_left", cooldown_left_);
+    v("reflex.hold_left", hold_left_);
     v("reflex.was_in_swing", was_in_swing_);
     v("reflex.fired", fired_);
   }
@@ -129,6 +153,7 @@ class StepOverReflex {
   void visit_state(V&& v) const {
     v("reflex.state", state_);
     v("reflex.cooldown_left", cooldown_left_);
+    v("reflex.hold_left", hold_left_);
     v("reflex.was_in_swing", was_in_swing_);
     v("reflex.fired", fired_);
   }
@@ -143,6 +168,7 @@ class StepOverReflex {
   Params p_;
   State state_ = State::kIdle;
   Scalar cooldown_left_ = 0;
+  Scalar hold_left_ = 0;  // s the hip boost is still held after the reflex swing
   // Starts true so a leg already in swing at the first tick is taken as
   // mid-swing, not as a lift-off: a boost never covers only part of a swing.
   bool was_in_swing_ = true;

@@ -240,8 +240,13 @@ inline void fingerprint_params(Fingerprint& f, const StmMap::Params& p) {
   f.real(p.stm_steepness);
   f.real(p.alpha_stm);
   f.real(p.c);
+  f.real(p.min_weight_norm);
+  f.real(p.max_weight_norm);
   f.real(p.cooldown);
+  f.real(p.memory_floor);
 }
+// A new StmMap::Params field must be fingerprinted above; this trips when one is added.
+static_assert(sizeof(StmMap::Params) == 12 * sizeof(Scalar), "fingerprint every StmMap::Params field");
 inline void fingerprint_params(Fingerprint& f, const HopfCpg::Params& p) {
   f.tag("HopfCpg");
   f.real(p.period);
@@ -272,7 +277,10 @@ inline void fingerprint_params(Fingerprint& f, const StepOverReflex::Params& p) 
   f.real(p.hip_boost);
   f.real(p.knee_boost);
   f.real(p.cooldown);
+  f.real(p.hip_hold);
 }
+static_assert(sizeof(StepOverReflex::Params) == sizeof(Index) + 5 * sizeof(Scalar),
+              "fingerprint every StepOverReflex::Params field");
 inline void fingerprint_params(Fingerprint& f, const StrideDivider::Params& p) {
   f.tag("StrideDivider");
   f.enumeration(p.range_scaling);
@@ -306,6 +314,7 @@ std::uint64_t fingerprint(const typename Controller<P, R, G, M, C>::Params& p) {
   f.enumeration(p.reflex_trigger);
   f.integer(p.reflex_sensors);
   f.real(p.stride_gain);
+  f.integer(p.reflex_ignores_modulation ? 1 : 0);
   f.real(p.stride_length);
   f.real(p.max_dt);
   f.real(p.min_range);

@@ -93,6 +93,16 @@ class StmMap {
     /// start distance in <= 4 signals with 5; with 0.5 some take > 20).
     Scalar alpha_stm = 5.0;
     Scalar c = 0.1;                ///< c of (3.28), starts learning from w = 0, finite > 0
+    /// After a signal each phase's weight vector w_j is rescaled so that its
+    /// norm lies in [min_weight_norm, max_weight_norm] (an all-zero w_j stays
+    /// zero). Both 1 is the dissertation's ||w_j|| = 1: a signal can only
+    /// re-orient w_j, so |s_j| <= ||x_stm_j|| however often a pattern fails.
+    /// A larger max lets repeated same-sign signals on a pattern also grow
+    /// its response (each by about a factor 1 + alpha_stm x_stm), up to the
+    /// cap; the floor keeps the first signal's one-shot effect. Finite,
+    /// 0 < min_weight_norm <= max_weight_norm.
+    Scalar min_weight_norm = 1.0;
+    Scalar max_weight_norm = 1.0;  ///< see min_weight_norm
     Scalar cooldown = 1.0;         ///< s after an accepted signal during which others are ignored, finite >= 0
     /// Activations and memories whose magnitude falls below this are set to
     /// exactly 0 (unit of o, finite >= 0; 0 keeps every tail). At the default
@@ -202,9 +212,10 @@ class StmMap {
   }
 
   /// Applies a learning signal (3.27)-(3.28): w_ij += delta x_stm_ij
-  /// (|w_ij| + c) alpha_stm for every cell, then normalises each phase's
-  /// weight vector over its n_s sensors to unit norm (an all-zero vector is
-  /// left at zero), and starts the cool-down.
+  /// (|w_ij| + c) alpha_stm for every cell, then rescales each phase's
+  /// weight vector over its n_s sensors into [min_weight_norm,
+  /// max_weight_norm] (by default to unit norm; an all-zero vector is left
+  /// at zero), and starts the cool-down.
   /// @param delta  +1 "paw placement" (lengthen the stride), -1 "paw
   ///               extension" (shorten it)
   /// @return false, changing nothing, for delta not +-1 or during the
@@ -216,7 +227,8 @@ class StmMap {
     for (Index j = 0; j < shape_.phases; ++j) {
       auto wj = w_.segment(j * shape_.sensors, shape_.sensors);
       const Scalar norm = wj.norm();
-      if (norm > 0) wj /= norm;
+      if (norm > 0 && norm < params_.min_weight_norm) wj *= params_.min_weight_norm / norm;
+      if (norm > params_.max_weight_norm) wj *= params_.max_weight_norm / norm;
     }
     cooldown_left_ = params_.cooldown;
     return true;
@@ -229,7 +241,8 @@ class StmMap {
     const Index n = shape_.sensors;
     return w_.segment(j * n, n).dot(stm_.segment(j * n, n).cwiseAbs());
   }
-  /// w per cell (flat cell index), each phase's block of unit norm or zero.
+  /// w per cell (flat cell index); each phase's block is zero or has a norm
+  /// in [min_weight_norm, max_weight_norm] (1 by default).
   const Vector& weights() const noexcept { return w_; }
   /// x_act per cell (flat cell index).
   const Vector& activation() const noexcept { return act_; }
@@ -291,6 +304,9 @@ class StmMap {
     positive(p.stm_steepness, "stm_steepness");
     positive(p.alpha_stm, "alpha_stm");
     positive(p.c, "c");
+    positive(p.min_weight_norm, "min_weight_norm");
+    detail::require(p.max_weight_norm >= p.min_weight_norm && std::isfinite(p.max_weight_norm), where,
+                    "max_weight_norm", "finite and >= min_weight_norm", p.max_weight_norm);
     detail::require(p.cooldown >= 0 && std::isfinite(p.cooldown), where, "cooldown", "finite and >= 0", p.cooldown);
     detail::require(p.memory_floor >= 0 && std::isfinite(p.memory_floor), where, "memory_floor", "finite and >= 0",
                     p.memory_floor);
