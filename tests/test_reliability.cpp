@@ -722,6 +722,10 @@ TEST_CASE("every parameter is checked at construction, naming it and its bound",
     policy_rejects<StmMap>([](StmMap::Params& p) { p.alpha_stm = kNaN; }, "alpha_stm", "finite and > 0");
     policy_rejects<StmMap>([](StmMap::Params& p) { p.c = 0; }, "c", "finite and > 0");
     policy_rejects<StmMap>([](StmMap::Params& p) { p.cooldown = -1; }, "cooldown", "finite and >= 0");
+    policy_rejects<StmMap>([](StmMap::Params& p) { p.min_weight_norm = kNaN; }, "min_weight_norm", "finite and > 0");
+    policy_rejects<StmMap>([](StmMap::Params& p) { p.max_weight_norm = 0.9; }, "max_weight_norm",
+                           ">= min_weight_norm");
+    policy_rejects<StmMap>([](StmMap::Params& p) { p.memory_floor = -1; }, "memory_floor", "finite and >= 0");
   }
   SECTION("CPG and reflex") {
     controller_rejects([](Ctl::Params& p) { p.cpg.period = kNaN; }, "period", "> 0 s");
@@ -747,6 +751,7 @@ TEST_CASE("every parameter is checked at construction, naming it and its bound",
     controller_rejects([](Ctl::Params& p) { p.reflex.hip_boost = kNaN; }, "hip_boost", ">= 0");
     controller_rejects([](Ctl::Params& p) { p.reflex.knee_boost = -1; }, "knee_boost", ">= 0");
     controller_rejects([](Ctl::Params& p) { p.reflex.cooldown = kInf; }, "cooldown", "finite");
+    controller_rejects([](Ctl::Params& p) { p.reflex.hip_hold = -0.1; }, "hip_hold", ">= 0 s");
   }
 }
 
