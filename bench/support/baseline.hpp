@@ -15,6 +15,7 @@
 #pragma once
 
 #include <hurdle/detail/power_iteration.hpp>
+#include <hurdle/detail/symmetric.hpp>
 #include <hurdle/detection.hpp>
 #include <hurdle/novelty/confidence_gain.hpp>
 #include <hurdle/novelty/gaussian_gain.hpp>
@@ -110,7 +111,8 @@ class NewtonCell {
       : p_(p), w_(VectorXd::Zero(n)), inv_(MatrixXd::Identity(n, n) * p.initial_inverse), g_(n), c_(n), k_(n) {}
   void observe(ConstVectorView u) {
     const Index n = w_.size();
-    const Scalar rho = (1.0 - p_.forgetting) * p_.regularization * static_cast<Scalar>(n);
+    // The regulariser size of hurdle::Newton (detail::regulariser_size).
+    const Scalar rho = hurdle::detail::regulariser_size(p_.regularization, p_.forgetting, n);
     naive_forget_and_add(inv_, g_, u, p_.forgetting);
     naive_regularise(inv_, c_, rho, updates_ % n);
     ++updates_;
@@ -143,7 +145,7 @@ class RlsCell {
     naive_forget_and_add(inv_, g_, u, lambda);  // g_ = P_old u
     g_ /= lambda + u.dot(g_);                    // k = P_new u (as hurdle::Rls)
     w_ += d * g_;
-    const Scalar rho = (1.0 - lambda) * p_.regularization * static_cast<Scalar>(n);
+    const Scalar rho = hurdle::detail::regulariser_size(p_.regularization, lambda, n);
     naive_regularise(inv_, c_, rho, updates_ % n);
     ++updates_;
   }

@@ -89,25 +89,26 @@ class DetectionStage {
   /// phase's normalised ranges, size n_s.
   [[nodiscard]] DetectionStatus update(Index j, ConstVectorView u, ConstVectorView y) noexcept {
     if (j < 0 || j >= shape_.phases) return DetectionStatus::bad_phase;
-    if (!u.allFinite() || !y.allFinite()) return DetectionStatus::rejected_sample;
+    if (!all_finite(u) || !all_finite(y)) return DetectionStatus::rejected_sample;
     const Index ns = shape_.sensors;
     const Index first = j * ns;
     auto h = predictions_.segment(first, ns);
     auto d = errors_.segment(first, ns);
     auto mu = rates_.segment(first, ns);
-    auto o = detections_.segment(first, ns);
 
     predictor_.observe(j, u);
     predictor_.predict(j, u, h);
-    d = y - h;
+    for (Index i = 0; i < ns; ++i) d(i) = y(i) - h(i);
     rate_.update(j, d, predictor_.max_rate(j), mu);
     predictor_.learn(j, u, d, mu);
 
     const bool warm = iterations_(j) >= static_cast<Scalar>(params_.warmup_iterations);
+    const Scalar* g = gain_.gains().data() + first;
+    Scalar* o = detections_.data() + first;
     for (Index i = 0; i < ns; ++i) {
-      const Scalar scaled = gain_.gains()(first + i) * d(i);
+      const Scalar scaled = g[i] * d(i);
       const bool signed_ok = params_.polarity == Polarity::both || scaled < 0.0;
-      o(i) = warm && signed_ok && std::abs(scaled) > params_.threshold ? scaled : 0.0;
+      o[i] = warm && signed_ok && std::abs(scaled) > params_.threshold ? scaled : 0.0;
     }
     gain_.update(j, d, rate_.confidence().segment(first, ns));
     iterations_(j) += 1.0;
@@ -142,6 +143,15 @@ class DetectionStage {
   }
 
  private:
+  /// allFinite() as a plain loop: Eigen's is not inlined for a Ref here, and
+  /// the vectors are 5-11 long.
+  static bool all_finite(ConstVectorView v) noexcept {
+    for (Index k = 0; k < v.size(); ++k) {
+      if (!std::isfinite(v(k))) return false;
+    }
+    return true;
+  }
+
   template <class Self, class Visitor>
   static void visit_members(Self& self, Visitor& visit) {
     self.predictor_.visit_state(visit);

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <utility>
 
 #include "hurdle/types.hpp"
 
@@ -21,17 +22,42 @@ auto upper(Block&& p) {
   return p.template selfadjointView<Eigen::Upper>();
 }
 
+/// g = P u for the symmetric P stored in the upper triangle of the block p.
+/// Eigen's selfadjoint kernel, kept for its summation order: the Newton
+/// step at forgetting 0.5 amplifies a reordering's last-bit differences to
+/// ~5e-12 in h within 300 strides (a hand loop was tried), against 7e-15
+/// for the naive per-cell baseline that uses the same kernel.
+template <class Block>
+void symmetric_product(const Block& p, ConstVectorView u, VectorView g) noexcept {
+  g.noalias() = upper(p) * u;
+}
+
+/// P <- (P + alpha v v^T) * scale on the upper triangle of the block p.
+template <class Block>
+void upper_rank_update(Block&& p, ConstVectorView v, Scalar alpha, Scalar scale) noexcept {
+  const Index n = p.rows();
+  const Index ld = p.outerStride();
+  Scalar* a = p.data();
+  const Scalar* x = v.data();
+  for (Index c = 0; c < n; ++c) {
+    Scalar* col = a + c * ld;
+    const Scalar axc = alpha * x[c];
+    if (scale == 1.0) {
+      for (Index r = 0; r <= c; ++r) col[r] += axc * x[r];
+    } else {
+      for (Index r = 0; r <= c; ++r) col[r] = (col[r] + axc * x[r]) * scale;
+    }
+  }
+}
+
 /// Forgetting-factor inverse update for H <- lambda H + u u^T (Sherman-Morrison):
 /// P <- (P - g g^T / (lambda + u^T g)) / lambda with g = P u.
 /// @param g work vector, size of u; holds P u (the old P) on return
 template <class Block>
 void forget_and_add(Block&& p, ConstVectorView u, Scalar lambda, VectorView g) noexcept {
-  g.noalias() = upper(p) * u;
+  symmetric_product(p, u, g);
   const Scalar denom = lambda + u.dot(g);
-  upper(p).rankUpdate(g, -1.0 / denom);
-  if (lambda != 1.0) {
-    p.template triangularView<Eigen::Upper>() *= 1.0 / lambda;
-  }
+  upper_rank_update(p, g, -1.0 / denom, lambda != 1.0 ? 1.0 / lambda : 1.0);
 }
 
 /// Adds rho e_k e_k^T to H (a rank-1 regulariser on one coordinate):
@@ -44,7 +70,51 @@ void add_diagonal_regulariser(Block&& p, Index k, Scalar rho, VectorView c) noex
   if (rho <= 0.0) return;
   const Index n = p.rows();
   for (Index i = 0; i < n; ++i) c(i) = i <= k ? p(i, k) : p(k, i);
-  upper(p).rankUpdate(c, -rho / (1.0 + rho * c(k)));
+  upper_rank_update(p, c, -rho / (1.0 + rho * c(k)), 1.0);
+}
+
+/// forget_and_add then add_diagonal_regulariser in one pass over the
+/// triangle: column k of the forgotten P (the regulariser's c) is formed
+/// from the old P and g first, with the very operations the rank update
+/// would apply to it, so the result equals the two calls in sequence.
+/// @param g work vector: P_old u on return
+/// @param c work vector: c = P e_k of the forgotten P on return (if rho > 0)
+/// @return {lambda + u^T g, rho / (1 + rho c_k)} (the second 0 if rho <= 0)
+template <class Block>
+std::pair<Scalar, Scalar> forget_add_regularise(Block&& p, ConstVectorView u, Scalar lambda, Index k, Scalar rho,
+                                               VectorView g, VectorView c) noexcept {
+  symmetric_product(p, u, g);
+  const Scalar denom = lambda + u.dot(g);
+  const Scalar alpha = -1.0 / denom;
+  const Scalar scale = lambda != 1.0 ? 1.0 / lambda : 1.0;
+  if (rho <= 0.0) {
+    upper_rank_update(p, g, alpha, scale);
+    return {denom, 0.0};
+  }
+  const Index n = p.rows();
+  const Index ld = p.outerStride();
+  Scalar* a = p.data();
+  const Scalar* x = g.data();
+  Scalar* y = c.data();
+  for (Index i = 0; i < n; ++i) {
+    // Entry (min(i, k), max(i, k)) of the forgotten P, as upper_rank_update computes it.
+    const Index r = i <= k ? i : k;
+    const Index col = i <= k ? k : i;
+    const Scalar forgotten = a[col * ld + r] + alpha * x[col] * x[r];
+    y[i] = scale == 1.0 ? forgotten : forgotten * scale;
+  }
+  const Scalar beta = rho / (1.0 + rho * y[k]);
+  for (Index col = 0; col < n; ++col) {
+    Scalar* column = a + col * ld;
+    const Scalar axc = alpha * x[col];
+    const Scalar byc = -beta * y[col];
+    if (scale == 1.0) {
+      for (Index r = 0; r <= col; ++r) column[r] = (column[r] + axc * x[r]) + byc * y[r];
+    } else {
+      for (Index r = 0; r <= col; ++r) column[r] = (column[r] + axc * x[r]) * scale + byc * y[r];
+    }
+  }
+  return {denom, beta};
 }
 
 /// The rho that keeps the floor at delta: coordinate k gets rho once every n

@@ -28,8 +28,8 @@ class ConfidenceGain {
   }
 
   void update(Index j, ConstVectorView, ConstVectorView beta) noexcept {
-    detail::apply_gain_update(gains_.segment(j * shape_.sensors, shape_.sensors), (beta.array() - 0.5).matrix(),
-                              params_.bounds);
+    Scalar* g = gains_.data() + j * shape_.sensors;
+    for (Index i = 0; i < shape_.sensors; ++i) g[i] = detail::bounded_gain(g[i], beta(i) - 0.5, params_.bounds);
   }
 
   const Vector& gains() const noexcept { return gains_; }

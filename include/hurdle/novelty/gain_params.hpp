@@ -35,10 +35,11 @@ inline void check_gain_bounds(const GainBounds& b, const char* where) {
           "in [min_gain, max_gain]", b.initial_gain);
 }
 
-/// g <- clamp(g (1 + F alpha_gf), min_gain, max_gain)  (Eq. 3.22).
-template <class GainSegment, class FExpr>
-void apply_gain_update(GainSegment&& g, const FExpr& f, const GainBounds& b) noexcept {
-  g = (g.array() * (1.0 + b.rate * f.array())).cwiseMax(b.min_gain).cwiseMin(b.max_gain).matrix();
+/// g <- clamp(g (1 + F alpha_gf), min_gain, max_gain)  (Eq. 3.22), one cell.
+inline Scalar bounded_gain(Scalar g, Scalar f, const GainBounds& b) noexcept {
+  const Scalar next = g * (1.0 + b.rate * f);
+  const Scalar floored = next < b.min_gain ? b.min_gain : next;
+  return floored > b.max_gain ? b.max_gain : floored;
 }
 
 }  // namespace detail

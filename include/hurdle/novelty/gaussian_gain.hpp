@@ -30,7 +30,6 @@ class GaussianGain {
                     params.sigma);
     detail::require(std::isfinite(params.mean), "GaussianGain", "mean", "finite", params.mean);
     gains_ = Vector::Constant(shape.cells(), params.bounds.initial_gain);
-    factor_ = Vector::Zero(shape.sensors);
   }
 
   /// F(d) of Eq. 3.23, in [-1/2, 1/2].
@@ -40,9 +39,14 @@ class GaussianGain {
   }
 
   void update(Index j, ConstVectorView d, ConstVectorView) noexcept {
+    // One scalar exp per cell: libm's (with its FMA path where the CPU has
+    // one) is faster here than Eigen's SSE2 vector exp over 5-10 values.
     const Scalar inv_two_sigma2 = 0.5 / (params_.sigma * params_.sigma);
-    factor_ = (-(d.array() - params_.mean).square() * inv_two_sigma2).exp() - 0.5;
-    detail::apply_gain_update(gains_.segment(j * shape_.sensors, shape_.sensors), factor_, params_.bounds);
+    Scalar* g = gains_.data() + j * shape_.sensors;
+    for (Index i = 0; i < shape_.sensors; ++i) {
+      const Scalar dm = d(i) - params_.mean;
+      g[i] = detail::bounded_gain(g[i], std::exp(-(dm * dm) * inv_two_sigma2) - 0.5, params_.bounds);
+    }
   }
 
   const Vector& gains() const noexcept { return gains_; }
@@ -61,7 +65,6 @@ class GaussianGain {
   GridShape shape_;
   Params params_;
   Vector gains_;
-  Vector factor_;  // workspace: F per sensor of the phase
 };
 
 static_assert(is_gain_rule_v<GaussianGain>, "GaussianGain must model hurdle::GainRule (see hurdle/novelty/concept.hpp)");

@@ -76,8 +76,8 @@ class Lms {
 
   /// One LMS iteration for phase j's cells: W_j += u (mu .* d)^T (Eq. 3.10).
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
-    step_ = mu.cwiseProduct(d);
-    weights_.middleCols(j * shape_.sensors, shape_.sensors).noalias() += u * step_.transpose();
+    for (Index i = 0; i < shape_.sensors; ++i) step_(i) = mu(i) * d(i);
+    detail::affine_step(weights_, shape_.sensors, j, u, step_);
   }
 
   /// eta_j, the static rate of Eq. 5.1 (or `fixed_rate`).

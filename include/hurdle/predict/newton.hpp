@@ -60,16 +60,17 @@ class Newton {
     regulariser_ = detail::regulariser_size(params.regularization, params.forgetting, n);
     gain_ = Vector::Zero(n);
     work_ = Vector::Zero(n);
+    column_ = Vector::Zero(n);
     step_ = Vector::Zero(shape.sensors);
   }
 
-  /// H_j <- lambda H_j + u u^T (+ the cycling regulariser), on P_j = H_j^-1.
+  /// H_j <- lambda H_j + u u^T (+ the cycling regulariser), on P_j = H_j^-1,
+  /// in one pass over P_j's triangle.
   void observe(Index j, ConstVectorView u) noexcept {
     const Index n = shape_.inputs();
     auto p = inverse_hessians_.middleCols(j * n, n);
-    detail::forget_and_add(p, u, params_.forgetting, work_);
     const auto k = static_cast<Index>(updates_(j)) % n;
-    detail::add_diagonal_regulariser(p, k, regulariser_, work_);
+    (void)detail::forget_add_regularise(p, u, params_.forgetting, k, regulariser_, work_, column_);
     updates_(j) += 1.0;
   }
 
@@ -80,9 +81,9 @@ class Newton {
   /// W_j += (P_j u)(mu .* d)^T: the Newton step of every cell of phase j.
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     const Index n = shape_.inputs();
-    gain_.noalias() = detail::upper(inverse_hessians_.middleCols(j * n, n)) * u;
-    step_ = mu.cwiseProduct(d);
-    weights_.middleCols(j * shape_.sensors, shape_.sensors).noalias() += gain_ * step_.transpose();
+    detail::symmetric_product(inverse_hessians_.middleCols(j * n, n), u, gain_);
+    for (Index i = 0; i < shape_.sensors; ++i) step_(i) = mu(i) * d(i);
+    detail::affine_step(weights_, shape_.sensors, j, gain_, step_);
   }
 
   Scalar max_rate(Index) const noexcept { return params_.max_rate; }
@@ -118,6 +119,7 @@ class Newton {
   Vector updates_;           // Hessian updates per phase (a count, kept as Scalar)
   Scalar regulariser_ = 0;   // rho of the cycling regulariser
   Vector gain_, work_, step_;
+  Vector column_;  // workspace: the regulariser's c = P e_k
 };
 
 static_assert(is_predictor_v<Newton>, "Newton must model hurdle::Predictor (see hurdle/predict/concept.hpp)");

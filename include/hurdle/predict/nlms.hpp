@@ -43,8 +43,9 @@ class Nlms {
   }
 
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
-    step_ = mu.cwiseProduct(d) / (params_.epsilon + u.squaredNorm());
-    weights_.middleCols(j * shape_.sensors, shape_.sensors).noalias() += u * step_.transpose();
+    const Scalar denom = params_.epsilon + u.squaredNorm();
+    for (Index i = 0; i < shape_.sensors; ++i) step_(i) = mu(i) * d(i) / denom;
+    detail::affine_step(weights_, shape_.sensors, j, u, step_);
   }
 
   Scalar max_rate(Index) const noexcept { return params_.step; }

@@ -94,21 +94,29 @@ class ConfidenceRate {
   }
 
   void update(Index j, ConstVectorView d, Scalar eta, VectorView mu) noexcept {
+    // One pass over the phase's cells; each cell's window of |d| is a
+    // contiguous column of the ring (N x cells, column-major).
     const Index ns = shape_.sensors;
-    auto beta = confidence_.segment(j * ns, ns);
-    mu = eta * (1.0 - beta.array()).matrix();
-
+    const Index window = params_.window;
     const auto n = static_cast<Index>(iterations_(j));
-    const Index slot = n % params_.window;
-    recent_errors_.block(slot, j * ns, 1, ns) = d.cwiseAbs().transpose();
-    const Index filled = std::min(n + 1, params_.window);
-    auto e = mean_error_.segment(j * ns, ns);
-    e.noalias() = recent_errors_.block(0, j * ns, filled, ns).colwise().sum().transpose();
-    e = (e / static_cast<Scalar>(filled)).cwiseMin(1.0);
-
+    const Index slot = n % window;
+    const Index filled = std::min(n + 1, window);
     iterations_(j) += 1.0;
     const Scalar eps = experience(iterations_(j));
-    beta = (params_.alpha1 * (1.0 - e.array()).square() * beta.array() + params_.alpha2 * eps).matrix();
+    const Scalar refill = params_.alpha2 * eps;
+    Scalar* beta = confidence_.data() + j * ns;
+    Scalar* e = mean_error_.data() + j * ns;
+    Scalar* ring = recent_errors_.data() + j * ns * window;
+    for (Index i = 0; i < ns; ++i, ring += window) {
+      mu(i) = eta * (1.0 - beta[i]);
+      ring[slot] = std::abs(d(i));
+      Scalar sum = 0;
+      for (Index r = 0; r < filled; ++r) sum += ring[r];
+      const Scalar mean = sum / static_cast<Scalar>(filled);
+      e[i] = mean < 1.0 ? mean : 1.0;
+      const Scalar keep = 1.0 - e[i];
+      beta[i] = params_.alpha1 * keep * keep * beta[i] + refill;
+    }
   }
 
   /// beta per cell, in [0, 1].

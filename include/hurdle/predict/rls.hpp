@@ -46,6 +46,7 @@ class Rls {
     updates_ = Vector::Zero(shape.phases);
     forgetting_ = Vector::Ones(shape.phases);
     gain_ = Vector::Zero(n);
+    column_ = Vector::Zero(n);
   }
 
   /// Nothing: RLS's forgetting depends on this iteration's rates, so the
@@ -62,12 +63,12 @@ class Rls {
     const Scalar lambda = 1.0 - (1.0 - params_.min_forgetting) * demand;
     forgetting_(j) = lambda;
     auto p = inverse_hessians_.middleCols(j * n, n);
-    detail::forget_and_add(p, u, lambda, gain_);  // gain_ = P_old u
-    gain_ /= lambda + u.dot(gain_);               // k = P_new u
-    weights_.middleCols(j * shape_.sensors, shape_.sensors).noalias() += gain_ * d.transpose();
     const Scalar rho = detail::regulariser_size(params_.regularization, lambda, n);
     const auto k = static_cast<Index>(updates_(j)) % n;
-    detail::add_diagonal_regulariser(p, k, rho, gain_);
+    // Forgetting update and regulariser in one pass; gain_ = P_old u.
+    const Scalar denom = detail::forget_add_regularise(p, u, lambda, k, rho, gain_, column_).first;
+    gain_ /= denom;  // k = P_old u / (lambda + u^T P_old u), the P_new u of the update before the regulariser
+    detail::affine_step(weights_, shape_.sensors, j, gain_, d);
     updates_(j) += 1.0;
   }
 
@@ -106,6 +107,7 @@ class Rls {
   Vector updates_;
   Vector forgetting_;
   Vector gain_;
+  Vector column_;  // workspace: the regulariser's c = P e_k
 };
 
 static_assert(is_predictor_v<Rls>, "Rls must model hurdle::Predictor (see hurdle/predict/concept.hpp)");
