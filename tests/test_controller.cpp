@@ -232,13 +232,14 @@ class SpyCpg {
 
 /// The boosted leg's total hip amplitude change (modulation + boost) on every
 /// tick of the reflex swing, with the map's output bl held at a known value.
-std::vector<Scalar> reflex_hip_change(bool ignores_modulation) {
+std::vector<Scalar> reflex_hip_change(bool ignores_modulation, Scalar max_modulation = 1e300) {
   using Spied = Controller<Lms, ConfidenceRate, GaussianGain, StmMap, SpyCpg>;
   Spied::Params p;
   p.reflex.hip_boost = 0.3;
   p.reflex.knee_boost = 0.5;
   p.stride_gain = 2.0;
   p.reflex_ignores_modulation = ignores_modulation;
+  p.max_stride_modulation = max_modulation;
   p.map.tau_bl = 1e9;  // bl stays where it is put for the few seconds of this test
   Spied c(p);
   // The map's bl, set as a state loader would: k_bl bl = 2 * (-0.04) = -0.08 rad.
@@ -276,4 +277,8 @@ TEST_CASE("reflex_ignores_modulation: the reflex swing's hip amplitude is A + k_
   const auto added = reflex_hip_change(false);
   REQUIRE(added.size() == 250);
   for (Scalar v : added) CHECK(v == hurdle_test::Approx(0.3 - 0.08).margin(1e-9));
+  // max_stride_modulation 0.05 clamps k_bl bl = -0.08 to -0.05.
+  const auto clamped = reflex_hip_change(false, 0.05);
+  REQUIRE(clamped.size() == 250);
+  for (Scalar v : clamped) CHECK(v == hurdle_test::Approx(0.3 - 0.05).margin(1e-12));
 }

@@ -752,6 +752,7 @@ TEST_CASE("every parameter is checked at construction, naming it and its bound",
     controller_rejects([](Ctl::Params& p) { p.reflex.knee_boost = -1; }, "knee_boost", ">= 0");
     controller_rejects([](Ctl::Params& p) { p.reflex.cooldown = kInf; }, "cooldown", "finite");
     controller_rejects([](Ctl::Params& p) { p.reflex.hip_hold = -0.1; }, "hip_hold", ">= 0 s");
+    controller_rejects([](Ctl::Params& p) { p.max_stride_modulation = 0; }, "max_stride_modulation", "> 0 rad");
   }
 }
 

@@ -31,6 +31,10 @@ int main(int argc, char** argv) {
   app.add_option("--hip-amplitude", o.gait.hip_amplitude, "CPG hip-swing amplitude, rad")->capture_default_str();
   app.add_option("--knee-amplitude", o.gait.knee_amplitude, "CPG knee flexion in swing, rad")->capture_default_str();
   app.add_option("--reflex-hip", o.gait.reflex_hip, "reflex extra hip amplitude k_rs, rad")->capture_default_str();
+  app.add_option("--reflex-distance", o.trial.reflex_k,
+                 "k: the reflex arms when the paw is nearer the obstacle than k L (the dissertation's 1.3)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--reflex-knee", o.gait.reflex_knee, "reflex extra knee amplitude k_rk, rad")->capture_default_str();
   app.add_option("--stride-gain", o.learner.stride_gain, "k_bl, rad of hip amplitude per unit of bl")
       ->capture_default_str();
@@ -40,6 +44,9 @@ int main(int argc, char** argv) {
                  "cap on each phase's weight norm ||w_j||; 1 is the dissertation's unit norm, more lets repeated "
                  "signals grow the response")
       ->capture_default_str();
+  app.add_option("--max-modulation", o.learner.max_stride_modulation,
+                 "bound on the stride modulation k_bl bl, rad (default: none)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--threshold", o.learner.threshold, "detection threshold (Eq. 3.21), normalised units")
       ->capture_default_str();
   app.add_flag("--no-learning{false}", o.learn, "baseline: record the learning signals but do not learn");

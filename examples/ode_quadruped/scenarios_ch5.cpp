@@ -679,7 +679,12 @@ std::string list(const std::vector<int>& v) {
 }
 
 /// Re-judges a learning run: replaces its verdict and adds keys to its JSON.
-void rejudge(Outcome& r, bool success, const std::string& verdict, const nlohmann::json& extra) {
+/// A run that ended with a fall fails and says so, whatever the plan judged.
+void rejudge(Outcome& r, bool success, std::string verdict, const nlohmann::json& extra) {
+  if (!r.trials.empty() && r.trials.back().fallen) {
+    success = false;
+    verdict = "VERDICT: fell in trial " + std::to_string(r.trials.size()) + " (" + verdict.substr(9) + ")";
+  }
   nlohmann::json j = nlohmann::json::parse(r.json);
   for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
   r.success = success;

@@ -3,6 +3,7 @@
 /// Controller: the raw layer, detection stage, learning map, reflex and CPG composed into one real-time tick.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -105,6 +106,11 @@ class Controller {
     /// paw by a fraction of a stride: 2 rad gives ~0.1 rad on a 0.3 rad
     /// hip amplitude. Robot-specific; the dissertation's 200 is in its units.
     Scalar stride_gain = 2.0;
+    /// Bound on the stride modulation, rad, > 0 (infinite: none): the CPG is
+    /// given k_bl bl clamped to [-max, +max]. A learned map whose weights
+    /// may grow (StmMap::Params::max_weight_norm > 1) can otherwise ask for
+    /// a hip amplitude the robot cannot walk with.
+    Scalar max_stride_modulation = std::numeric_limits<Scalar>::infinity();
     /// true: while the reflex boosts the stepping leg's hip (its swing and
     /// StepOverReflex::Params::hip_hold), that leg's hip amplitude is
     /// A + k_rs whatever the stride modulation k_bl bl is: the reflex is a
@@ -189,7 +195,7 @@ class Controller {
 
     const Index phase_now = current_phase();
     (void)map_.integrate(phase_now, in.dt);
-    const Scalar modulation = params_.stride_gain * map_.output();
+    const Scalar modulation = stride_modulation();
     cpg_.set_stride_modulation(modulation);
 
     const Scalar stride = std::isfinite(in.stride_length) ? in.stride_length : params_.stride_length;
@@ -234,7 +240,10 @@ class Controller {
   const StepOverReflex& reflex() const noexcept { return reflex_; }
   StepOverReflex& reflex() noexcept { return reflex_; }
   /// k_bl bl, the hip amplitude change applied now, rad.
-  Scalar stride_modulation() const noexcept { return params_.stride_gain * map_.output(); }
+  Scalar stride_modulation() const noexcept {
+    const Scalar limit = params_.max_stride_modulation;
+    return std::clamp(params_.stride_gain * map_.output(), -limit, limit);
+  }
 
   Index ticks() const noexcept { return ticks_; }
   Index rejected_samples() const noexcept { return rejected_samples_; }
@@ -273,6 +282,8 @@ class Controller {
     detail::check_shape(p.shape, "Controller");
     detail::require(p.stride_gain >= 0.0 && std::isfinite(p.stride_gain), "Controller", "stride_gain (k_bl)",
                     ">= 0 and finite", p.stride_gain);
+    detail::require(p.max_stride_modulation > 0.0, "Controller", "max_stride_modulation", "> 0 rad (may be infinite)",
+                    p.max_stride_modulation);
     detail::require(p.stride_length > 0.0 && std::isfinite(p.stride_length), "Controller", "stride_length",
                     "> 0 m and finite", p.stride_length);
     // A huge tick would make the CPG run ceil(dt / max_substep) RK4 sub-steps.

@@ -34,6 +34,8 @@ struct LearnerSettings {
   double reflex_cooldown = 2.0;   ///< s
   double alpha_stm = 5.0;         ///< alpha_stm of (3.28)
   double max_weight_norm = 1.0;   ///< cap on ||w_j|| (1: the dissertation's unit norm)
+  /// Bound on k_bl bl, rad (infinite: none; hurdle::Controller::Params::max_stride_modulation).
+  double max_stride_modulation = std::numeric_limits<double>::infinity();
 };
 
 /// Controller parameters for this robot.
@@ -58,6 +60,7 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.stride_gain = ls.stride_gain;
   p.map.alpha_stm = ls.alpha_stm;
   p.map.max_weight_norm = ls.max_weight_norm;
+  p.max_stride_modulation = ls.max_stride_modulation;
   return p;
 }
 

@@ -314,6 +314,7 @@ std::uint64_t fingerprint(const typename Controller<P, R, G, M, C>::Params& p) {
   f.enumeration(p.reflex_trigger);
   f.integer(p.reflex_sensors);
   f.real(p.stride_gain);
+  f.real(p.max_stride_modulation);
   f.integer(p.reflex_ignores_modulation ? 1 : 0);
   f.real(p.stride_length);
   f.real(p.max_dt);
