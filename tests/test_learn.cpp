@@ -13,11 +13,15 @@ inline int eigen_assert_failures = 0;
     if (!(x)) ++::hurdle_test::eigen_assert_failures; \
   } while (false)
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <string>
 #include <type_traits>
+#include <vector>
 
+#include "hurdle/detail/exp_bounded.hpp"
 #include "hurdle/learn/stm_map.hpp"
 #include "support/catch.hpp"
 
@@ -520,4 +524,149 @@ TEST_CASE("set_novelty - integrate and learn never allocate", "[learn]") {
   CHECK(learned == 6);
   CHECK(m.weights().allFinite());
   CHECK(std::isfinite(m.output()));
+}
+
+namespace {
+
+/// integrate(), set_novelty() and learn() as they were first written: one
+/// cell at a time, tau_stm of (3.26) from the logistic and e^{-dt/tau} from
+/// libm, every branch explicit. The reference the fast integrate must match.
+struct ReferenceMap {
+  StmMap::Params p;
+  GridShape shape;
+  Vector held, act, stm, w;
+  Scalar bl = 0;
+  Scalar cooldown_left = 0;
+
+  ReferenceMap(const GridShape& s, const StmMap::Params& params)
+      : p(params),
+        shape(s),
+        held(Vector::Zero(s.cells())),
+        act(Vector::Zero(s.cells())),
+        stm(Vector::Zero(s.cells())),
+        w(Vector::Zero(s.cells())) {}
+
+  void set_novelty(Index j, const Vector& o) { held.segment(j * shape.sensors, shape.sensors) = o.cwiseAbs(); }
+
+  void integrate(Index j, Scalar dt) {
+    const Index n_s = shape.sensors;
+    const Scalar s = w.segment(j * n_s, n_s).dot(stm.segment(j * n_s, n_s).cwiseAbs());
+    const Scalar rise = p.stm_time_scale * p.stm_tau_rise;
+    const Scalar span = p.stm_time_scale * (p.stm_tau_decay - p.stm_tau_rise);
+    for (Index n = 0; n < shape.cells(); ++n) {
+      const Scalar o = held[n];
+      Scalar x_act = act[n];
+      Scalar x_stm = stm[n];
+      if (o == 0 && x_act == 0 && x_stm == 0) continue;
+      x_act = o + (x_act - o) * std::exp(-dt / p.tau_act);
+      const Scalar gap = x_act - x_stm;
+      if (gap != 0) {
+        const Scalar z = std::exp(-p.stm_steepness * std::abs(gap));
+        const Scalar logistic = gap >= 0 ? z / (1 + z) : 1 / (1 + z);
+        x_stm = x_act + (x_stm - x_act) * std::exp(-dt / (rise + span * logistic));
+      }
+      act[n] = std::abs(x_act) < p.memory_floor ? 0.0 : x_act;
+      stm[n] = std::abs(x_stm) < p.memory_floor ? 0.0 : x_stm;
+    }
+    bl = s + (bl - s) * std::exp(-dt / p.tau_bl);
+    cooldown_left = cooldown_left > dt ? cooldown_left - dt : 0.0;
+  }
+
+  void learn(int delta) {
+    if (cooldown_left > 0) return;
+    w.array() += delta * p.alpha_stm * stm.array() * (w.array().abs() + p.c);
+    for (Index j = 0; j < shape.phases; ++j) {
+      auto wj = w.segment(j * shape.sensors, shape.sensors);
+      const Scalar norm = wj.norm();
+      if (norm > 0 && norm < p.min_weight_norm) wj *= p.min_weight_norm / norm;
+      if (norm > p.max_weight_norm) wj *= p.max_weight_norm / norm;
+    }
+    cooldown_left = p.cooldown;
+  }
+};
+
+Scalar max_abs_diff(const Vector& a, const Vector& b) { return (a - b).cwiseAbs().maxCoeff(); }
+
+}  // namespace
+
+TEST_CASE("integrate matches the straightforward per-cell formula - every dt regime and size", "[learn][stm]") {
+  // 0.5 and 1 ms take the 5-term series of e^{-y}, 5 ms the 8-term one,
+  // 20 and 50 ms detail::exp_bounded; 7 x 3 = 21 cells end in a partial block.
+  const GridShape shapes[] = {{10, 16, 0}, {5, 40, 0}, {7, 3, 0}};
+  const Scalar dts[] = {5e-4, 1e-3, 5e-3, 2e-2, 5e-2};
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<Scalar> unit(0.0, 1.0);
+  for (const GridShape& shape : shapes) {
+    for (const Scalar dt : dts) {
+      StmMap::Params p;
+      p.max_weight_norm = 3;  // weights grow, so bl and s_j are not bounded by 1
+      p.cooldown = 0.5;
+      StmMap m(shape, p);
+      ReferenceMap ref(shape, p);
+      Scalar worst_cell = 0;
+      Scalar worst_w = 0;
+      Scalar worst_bl = 0;
+      const auto ticks = static_cast<int>(120.0 / dt);
+      const int ticks_per_phase = std::max(1, static_cast<int>(0.0625 / dt));
+      for (int t = 0; t < ticks; ++t) {
+        const Index j = (t / ticks_per_phase) % shape.phases;
+        if (t % ticks_per_phase == 0) {
+          // Novelty on a few cells in bursts, 0 elsewhere, so cells rise,
+          // decay, saturate (|d| > 40 while o = 0.9) and come to rest.
+          Vector o = Vector::Zero(shape.sensors);
+          for (Index i = 0; i < shape.sensors; ++i) {
+            const Scalar u = unit(rng);
+            if (u < 0.15) o[i] = u < 0.05 ? 0.9 : 0.3 * unit(rng);
+          }
+          if (((t / ticks_per_phase) / shape.phases) % 6 >= 3) o.setZero();  // strides of rest
+          REQUIRE(m.set_novelty(j, o));
+          ref.set_novelty(j, o);
+        }
+        REQUIRE(m.integrate(j, dt));
+        ref.integrate(j, dt);
+        if (unit(rng) < dt / 2) {
+          const int delta = unit(rng) < 0.5 ? 1 : -1;
+          (void)m.learn(delta);
+          ref.learn(delta);
+        }
+        worst_cell = std::max({worst_cell, max_abs_diff(m.activation(), ref.act), max_abs_diff(m.memory(), ref.stm)});
+        worst_w = std::max(worst_w, max_abs_diff(m.weights(), ref.w));
+        worst_bl = std::max(worst_bl, std::abs(m.output() - ref.bl));
+      }
+      INFO("cells " << shape.cells() << ", dt " << dt << ": cells " << worst_cell << ", w " << worst_w << ", bl "
+                    << worst_bl);
+      // Rounding only: the series and exp_bounded against libm's exp.
+      CHECK(worst_cell < 1e-14);
+      CHECK(worst_w < 1e-12);
+      CHECK(worst_bl < 1e-13);
+      CHECK(m.weights().cwiseAbs().maxCoeff() > 0.1);  // the signals did reach the weights
+    }
+  }
+}
+
+TEST_CASE("detail::exp_bounded is within 1 ulp of std::exp", "[learn][stm]") {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<Scalar> wide(-40.0, 40.0);
+  std::uniform_real_distribution<Scalar> narrow(-0.5, 0.5);
+  Scalar worst = 0;
+  for (int k = 0; k < 400000; ++k) {
+    const Scalar x = k % 2 ? wide(rng) : narrow(rng);
+    const Scalar e = std::exp(x);
+    worst = std::max(worst, std::abs(hurdle::detail::exp_bounded(x) - e) / e);
+  }
+  for (const Scalar x : {0.0, -0.0, 1e-300, -1e-20, 40.0, -40.0, 700.0, -700.0}) {
+    const Scalar e = std::exp(x);
+    worst = std::max(worst, std::abs(hurdle::detail::exp_bounded(x) - e) / e);
+  }
+  INFO("largest relative difference " << worst);
+  CHECK(worst <= std::numeric_limits<Scalar>::epsilon());
+  // The n-value form (two lanes at a time under GCC and Clang) gives the
+  // scalar form's results bit for bit, odd tail included.
+  std::vector<Scalar> x(1001);
+  for (Scalar& v : x) v = wide(rng);
+  std::vector<Scalar> y(x.size());
+  hurdle::detail::exp_bounded(static_cast<Index>(x.size()), x.data(), y.data());
+  int unequal = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) unequal += y[k] == hurdle::detail::exp_bounded(x[k]) ? 0 : 1;
+  CHECK(unequal == 0);
 }

@@ -4,7 +4,11 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
+#include "hurdle/detail/bits.hpp"
+#include "hurdle/detail/stm_cells.hpp"
 #include "hurdle/learn/concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -67,11 +71,16 @@ namespace hurdle {
 ///   tau_stm is a first-order splitting; since tau_stm >= T_s r (1 s by
 ///   default) and dt <= 5 ms, dt / tau_stm <= 0.005 and the error per tick
 ///   is small (the tests compare against the closed-form solutions).
-///   The logistic is evaluated from e^{-|d|} only, so it cannot overflow
-///   for any steepness or activation.
-/// Cost: a cell at rest (o, x_act and x_stm all 0) is skipped, a saturated
-/// one (|d| > 40, where the logistic is 0 or 1 in double precision) uses a
-/// cached factor, and only cells in the transition band pay two exp() calls.
+///   The logistic is evaluated from e^{-d'}, d' = d clamped to [-40, 40]
+///   (beyond, it is 0 or 1 in double precision), with (3.26)'s denominator
+///   multiplied out, so it cannot overflow for any steepness or activation
+///   (detail::stm_cells_step).
+/// Cost: blocks of 4 cells at rest (o, x_act and x_stm all 0) are skipped;
+/// the others are advanced together without data-dependent branches: one
+/// inline exp per cell (detail::exp_bounded, within 1 ulp of libm's) and,
+/// at controller rates, the STM step's e^{-y} by its Taylor series, exact to
+/// rounding. tests/test_learn.cpp checks the result against the
+/// straightforward per-cell formula with libm's exp (to 1e-14 over 120 s).
 /// Values below `memory_floor` are zeroed so that cells do come to rest.
 ///
 /// Real time: the constructor allocates everything; set_novelty, integrate
@@ -118,7 +127,9 @@ class StmMap {
         held_(Vector::Zero(shape_.cells())),
         act_(Vector::Zero(shape_.cells())),
         stm_(Vector::Zero(shape_.cells())),
-        w_(Vector::Zero(shape_.cells())) {}
+        w_(Vector::Zero(shape_.cells())),
+        live_blocks_((shape_.cells() + kBlock - 1) / kBlock, 0),
+        work_(Matrix::Zero((shape_.cells() + kBlock - 1) / kBlock * kBlock, 4)) {}
 
   /// Holds phase j's novelty output as the input o of its n_s activation
   /// cells until phase j's next set_novelty, one stride later (3.24). The
@@ -140,70 +151,76 @@ class StmMap {
     if (j < 0 || j >= shape_.phases || !(dt > 0) || !std::isfinite(dt)) return false;
     if (dt != cached_dt_) cache_decays(dt);
     const Scalar s = synapse(j);
-    const Scalar rise = params_.stm_time_scale * params_.stm_tau_rise;
-    const Scalar span = params_.stm_time_scale * (params_.stm_tau_decay - params_.stm_tau_rise);
-    const Scalar k = params_.stm_steepness;
-    const Scalar floor = params_.memory_floor;
-    // The STM step's e^{-y}, y = dt / tau_stm <= dt / (T_s r): at controller
-    // rates y is small, and the Taylor series of e^{-y} through y^5 (for
-    // y <= 1/512) or y^8 (y <= 1/64) is exact to rounding (the first term
-    // left out is below 8e-20), so the band's cells need one libm exp, not
-    // two. Longer ticks take std::exp.
-    const Scalar y_max = dt / rise;
-    const int series = y_max <= 1.0 / 512 ? 5 : (y_max <= 1.0 / 64 ? 8 : 0);
-    const auto decay = [series](Scalar y) noexcept {
-      if (series == 5) return 1 - y * (1 - y * (1.0 / 2 - y * (1.0 / 6 - y * (1.0 / 24 - y * (1.0 / 120)))));
-      if (series == 8) {
-        const Scalar tail = 1.0 / 720 - y * (1.0 / 5040 - y * (1.0 / 40320));
-        return 1 - y * (1 - y * (1.0 / 2 - y * (1.0 / 6 - y * (1.0 / 24 - y * (1.0 / 120 - y * tail)))));
-      }
-      return std::exp(-y);
-    };
+    detail::StmCellStep step;
+    step.act_decay = act_decay_;
+    step.dt = dt;
+    step.rise = params_.stm_time_scale * params_.stm_tau_rise;
+    step.span = params_.stm_time_scale * (params_.stm_tau_decay - params_.stm_tau_rise);
+    step.k = params_.stm_steepness;
+    step.floor = params_.memory_floor;
+    // y = dt / tau_stm <= dt / (T_s r): at controller rates the STM step's
+    // e^{-y} is its Taylor series, exact to rounding (detail::StmDecay).
+    const Scalar y_max = dt / step.rise;
+    step.decay = y_max <= 1.0 / 512 ? detail::StmDecay::series5
+                                    : (y_max <= 1.0 / 64 ? detail::StmDecay::series8 : detail::StmDecay::exp);
     // A cell at rest (o, x_act and x_stm all 0) stays at rest: nothing to
-    // compute for the (usually many) cells that have seen no detection. A
-    // sum of magnitudes is 0 exactly when every term is (and NaN for a NaN,
-    // which is not at rest, as with ==), so one branch skips a block of cells.
-    constexpr Index kBlock = 4;
+    // compute for the (usually many) cells that have seen no detection.
+    // detail::all_zero4 tests a block of kBlock cells on their bits (exact
+    // for +-0, a NaN is not at rest). The blocks not at rest are listed
+    // without a branch, copied side by side into the workspace (a partial
+    // last block padded with cells at rest, which stay at rest), advanced
+    // together by detail::stm_cells_step and copied back.
+    static_assert(kBlock == 4, "detail::all_zero4 tests blocks of 4 cells");
+    using Block = Eigen::Array<Scalar, kBlock, 1>;
+    using ConstBlockMap = Eigen::Map<const Block>;
     const Index cells = shape_.cells();
+    const Index full = cells / kBlock;
     const Scalar* held = held_.data();
     Scalar* act = act_.data();
     Scalar* stm = stm_.data();
-    for (Index first = 0; first < cells; first += kBlock) {
-      const Index last = first + kBlock < cells ? first + kBlock : cells;
+    Index live = 0;
+    for (Index b = 0; b < full; ++b) {
+      const Index first = b * kBlock;
+      live_blocks_[live] = b;
+      live += detail::all_zero4(held + first, act + first, stm + first) ? 0 : 1;
+    }
+    const Index tail = cells - full * kBlock;
+    if (tail > 0) {
       Scalar any = 0;
-      for (Index n = first; n < last; ++n) any += std::abs(held[n]) + std::abs(act[n]) + std::abs(stm[n]);
-      if (any == 0) continue;
-      for (Index n = first; n < last; ++n) {
-        const Scalar o = held[n];
-        Scalar x_act = act[n];
-        Scalar x_stm = stm[n];
-        if (o == 0 && x_act == 0 && x_stm == 0) continue;
-        x_act = o + (x_act - o) * act_decay_;
-        const Scalar gap = x_act - x_stm;
-        // gap == 0 is a resting memory: x_stm = x_act whatever tau_stm is.
-        if (gap != 0) {
-          const Scalar kd = k * std::abs(gap);
-          Scalar factor;
-          if (kd > saturated_kd) {
-            // 1 / (1 + e^d) is within e^{-40} = 4e-18 of 0 or 1, so tau_stm is
-            // T_s r or T_s D to a relative (D / r) 4e-18: use the cached factor.
-            factor = gap > 0 ? stm_rise_decay_ : stm_fall_decay_;
-          } else {
-            // 1 / (1 + e^d) from z = e^{-|d|} <= 1, so it cannot overflow:
-            // for d >= 0 it is z / (1 + z), for d < 0 it is 1 / (1 + z).
-            // dt / tau_stm with the logistic's denominator multiplied out
-            // (one division, not two): tau_stm (1 + z) = T_s (r (1 + z) + (D - r) z)
-            // for d >= 0, T_s (r (1 + z) + (D - r)) for d < 0.
-            const Scalar z = std::exp(-kd);
-            const Scalar one_z = 1 + z;
-            factor = decay(dt * one_z / (rise * one_z + span * (gap >= 0 ? z : Scalar(1))));
-          }
-          x_stm = x_act + (x_stm - x_act) * factor;
+      for (Index n = full * kBlock; n < cells; ++n) any += std::abs(held[n]) + std::abs(act[n]) + std::abs(stm[n]);
+      live_blocks_[live] = full;
+      live += any != 0 ? 1 : 0;
+    }
+    Scalar* w_held = work_.col(0).data();
+    Scalar* w_act = work_.col(1).data();
+    Scalar* w_stm = work_.col(2).data();
+    for (Index m = 0; m < live; ++m) {
+      const Index first = live_blocks_[m] * kBlock;
+      const Index to = m * kBlock;
+      if (live_blocks_[m] < full) {
+        Eigen::Map<Block>(w_held + to) = ConstBlockMap(held + first);
+        Eigen::Map<Block>(w_act + to) = ConstBlockMap(act + first);
+        Eigen::Map<Block>(w_stm + to) = ConstBlockMap(stm + first);
+      } else {
+        for (Index n = 0; n < kBlock; ++n) {
+          w_held[to + n] = n < tail ? held[first + n] : Scalar(0);
+          w_act[to + n] = n < tail ? act[first + n] : Scalar(0);
+          w_stm[to + n] = n < tail ? stm[first + n] : Scalar(0);
         }
-        // Below the floor a value is noise: zeroing it lets the cell come to
-        // rest (and never turn subnormal, which is slow on most CPUs).
-        act[n] = std::abs(x_act) < floor ? Scalar(0) : x_act;
-        stm[n] = std::abs(x_stm) < floor ? Scalar(0) : x_stm;
+      }
+    }
+    detail::stm_cells_step(step, live * kBlock, w_held, w_act, w_stm, work_.col(3).data());
+    for (Index m = 0; m < live; ++m) {
+      const Index first = live_blocks_[m] * kBlock;
+      const Index from = m * kBlock;
+      if (live_blocks_[m] < full) {
+        Eigen::Map<Block>(act + first) = Eigen::Map<const Block>(w_act + from);
+        Eigen::Map<Block>(stm + first) = Eigen::Map<const Block>(w_stm + from);
+      } else {
+        for (Index n = 0; n < tail && n < kBlock; ++n) {
+          act[first + n] = w_act[from + n];
+          stm[first + n] = w_stm[from + n];
+        }
       }
     }
     bl_ = s + (bl_ - s) * bl_decay_;
@@ -277,15 +294,13 @@ class StmMap {
     v("cooldown_left", self.cooldown_left_);
   }
 
-  // k |x_act - x_stm| beyond which the logistic of (3.26) is 0 or 1 in double.
-  static constexpr Scalar saturated_kd = 40;
+  // Cells advanced together by integrate() (detail::stm_cells_step).
+  static constexpr Index kBlock = 4;
 
   void cache_decays(Scalar dt) noexcept {
     cached_dt_ = dt;
     act_decay_ = std::exp(-dt / params_.tau_act);
     bl_decay_ = std::exp(-dt / params_.tau_bl);
-    stm_rise_decay_ = std::exp(-dt / (params_.stm_time_scale * params_.stm_tau_rise));
-    stm_fall_decay_ = std::exp(-dt / (params_.stm_time_scale * params_.stm_tau_decay));
   }
 
   // Runs before any member is sized, so a bad configuration throws first.
@@ -321,13 +336,14 @@ class StmMap {
   Vector w_;
   Scalar bl_ = 0;
   Scalar cooldown_left_ = 0;
-  // e^{-dt/tau} of the linear cells and of the two saturated STM regimes,
-  // recomputed only when dt changes.
+  // e^{-dt/tau} of the linear cells, recomputed only when dt changes.
   Scalar cached_dt_ = 0;
   Scalar act_decay_ = 1;
   Scalar bl_decay_ = 1;
-  Scalar stm_rise_decay_ = 1;
-  Scalar stm_fall_decay_ = 1;
+  // Workspace of integrate(), not state: the blocks of kBlock cells not at
+  // rest, and those blocks' o, x_act, x_stm and a scratch column side by side.
+  std::vector<Index> live_blocks_;
+  Matrix work_;
 };
 
 static_assert(is_learning_map_v<StmMap>, "StmMap must model hurdle::LearningMap: see hurdle/learn/concept.hpp");
