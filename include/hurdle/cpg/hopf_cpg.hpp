@@ -5,11 +5,13 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
 #include "hurdle/cpg/concept.hpp"
 #include "hurdle/cpg/gait.hpp"
+#include "hurdle/detail/exp_bounded.hpp"
 #include "hurdle/detail/small_angle.hpp"
 #include "hurdle/types.hpp"
 
@@ -545,12 +547,34 @@ class HopfCpg {
     return u < 1 ? u : 0;
   }
 
-  /// σ(u) as logistic(), but exactly 1 for u >= 40 (1 + e^{−40} rounds to
-  /// 1) and 0 for u <= −40 (σ < 4.3e-18), without an exp call.
-  static Scalar switch_logistic(Scalar u) noexcept {
-    if (u >= 40) return 1;
-    if (u <= -40) return 0;
-    return logistic(u);
+  /// ω_i of the four legs for u_i = b z_i, σ as logistic() but exactly 1
+  /// for u >= 40 (1 + e^{−40} rounds to 1) and 0 for u <= −40 (σ < 4.3e-18).
+  /// In between σ comes from E = e^{−|u|} by detail::exp_bounded (within 1
+  /// ulp of libm's exp, inline, two legs at a time): σ = 1 / (1 + E) for
+  /// u >= 0, E / (1 + E) below. kTimeExact's 1 / (ω_sw + (ω_st − ω_sw) σ)
+  /// is then taken with σ's denominator multiplied out, one division
+  /// instead of two: (1 + E) / (ω_sw (1 + E) + (ω_st − ω_sw) E') with
+  /// E' = 1 (u >= 0) or E (u < 0). Equal to the two-division form to rounding.
+  Vector4 switch_rates(const Vector4& u, const Coupling& c) const noexcept {
+    Scalar e[kLegCount];
+    for (Index i = 0; i < kLegCount; ++i) e[i] = -std::min(std::abs(u(i)), Scalar(40));
+    detail::exp_bounded(kLegCount, e, e);
+    const Scalar sw = c.omega_sw;
+    const Scalar gap = c.omega_st - c.omega_sw;
+    const bool arithmetic = p_.frequency_switch == FrequencySwitch::kArithmetic;
+    Vector4 omega;
+    for (Index i = 0; i < kLegCount; ++i) {
+      if (u(i) >= 40 || u(i) <= -40) {
+        const Scalar st = u(i) >= 40 ? 1 : 0;
+        omega(i) = arithmetic ? sw + gap * st : 1 / (sw + gap * st);
+      } else if (arithmetic) {
+        omega(i) = sw + gap * (u(i) >= 0 ? 1 / (1 + e[i]) : e[i] / (1 + e[i]));
+      } else {
+        const Scalar one_e = 1 + e[i];
+        omega(i) = one_e / (sw * one_e + gap * (u(i) >= 0 ? Scalar(1) : e[i]));
+      }
+    }
+    return omega;
   }
 
   /// Right-hand side of the network (DESIGN.md §8) for state (x, z) whose
@@ -572,6 +596,7 @@ class HopfCpg {
         radius(j) = std::sqrt(x(j) * x(j) + z(j) * z(j));
       }
     }
+    const Vector4 rate = switch_rates(p_.logistic_slope * z, c);
     for (Index i = 0; i < kLegCount; ++i) {
       const Scalar r2 = x(i) * x(i) + z(i) * z(i);
       // Coupling as a vector (cx, cz) added to q_i', and as an extra angular
@@ -607,10 +632,7 @@ class HopfCpg {
         cx -= radial * x(i);
         cz -= radial * z(i);
       }
-      const Scalar st = switch_logistic(p_.logistic_slope * z(i));
-      const Scalar omega = p_.frequency_switch == FrequencySwitch::kArithmetic
-                               ? c.omega_sw + (c.omega_st - c.omega_sw) * st
-                               : 1 / (c.omega_sw + (c.omega_st - c.omega_sw) * st);
+      const Scalar omega = rate(i);
       const Scalar grow = p_.alpha * (mu_ - r2);
       dx(i) = grow * x(i) - (omega + spin) * z(i) + k * cx;
       dz(i) = grow * z(i) + (omega + spin) * x(i) + k * cz;
