@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -281,4 +282,49 @@ TEST_CASE("reflex_ignores_modulation: the reflex swing's hip amplitude is A + k_
   const auto clamped = reflex_hip_change(false, 0.05);
   REQUIRE(clamped.size() == 250);
   for (Scalar v : clamped) CHECK(v == hurdle_test::Approx(0.3 - 0.05).margin(1e-12));
+}
+
+namespace {
+/// Late learning signals of one controller facing start distances drawn from
+/// 7 evenly spaced positions over one stride (the dissertation's Fig. 5.28
+/// set-up on the kinematic stand-in): signals in the last 50 of 150 trials.
+int late_signals_seven_positions(Scalar max_weight_norm, unsigned seed) {
+  Controller<>::Params p = loop_params();
+  p.map.max_weight_norm = max_weight_norm;
+  Controller<> c(p);
+  hurdle_test::KinematicRobot robot;
+  robot.rng.seed(seed);
+  Loop loop(c, robot);
+  loop.walk(40.0);
+  const Scalar stride = loop.stride_length();
+  std::mt19937 pick(seed);
+  std::uniform_int_distribution<int> position(0, 6);
+  int late = 0;
+  for (int t = 0; t < 150; ++t) {
+    const Scalar d = 0.33 + stride * static_cast<Scalar>(position(pick)) / 7.0;
+    const int signal = loop.trial(d).signal;
+    if (t >= 100 && signal != 0) ++late;
+  }
+  CHECK(loop.failed_ticks() == 0);
+  return late;
+}
+}  // namespace
+
+TEST_CASE("Closed loop: seven start positions - a growing weight norm cuts the late signals",
+          "[controller][closed_loop]") {
+  // With the unit norm each pattern's response is bounded by its memory's
+  // norm, so positions that need a large stride change keep failing; with
+  // max_weight_norm = 4 repeated failures grow the response. Neither gets
+  // every position right (noise keeps learned positions near the clean
+  // window's edge), so the claim is relative: fewer than half the late
+  // signals, summed over three seeds.
+  int unit = 0, grown = 0;
+  for (unsigned seed : {1u, 2u, 3u}) {
+    unit += late_signals_seven_positions(1.0, seed);
+    grown += late_signals_seven_positions(4.0, seed);
+  }
+  std::printf("seven positions, signals in the last 50 of 150 trials (3 seeds): unit norm %d, norm <= 4 %d\n", unit,
+              grown);
+  CHECK(unit >= 45);  // unlearned: at least 0.3 of the 150 late trials fail
+  CHECK(2 * grown < unit);
 }
