@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
                  "s the reflex hip boost outlasts the CPG's touchdown (0: released at touchdown, the library's "
                  "default)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0.0, 5.0));
   app.add_flag("--reflex-with-modulation{false}", o.gait.reflex_ignores_modulation,
                "the reflex swing's hip amplitude includes the stride modulation (the library's default)");
   app.add_option("--servo-speed", o.robot.servo_max_speed, "servo speed limit, rad/s")->capture_default_str();
