@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   app.add_option("--reflex-distance", o.trial.reflex_k,
                  "k: the reflex arms when the paw is nearer the obstacle than k L (the dissertation's 1.3)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(0.01, 5.0));
   app.add_option("--reflex-knee", o.gait.reflex_knee, "reflex extra knee amplitude k_rk, rad")->capture_default_str();
   app.add_option("--stride-gain", o.learner.stride_gain, "k_bl, rad of hip amplitude per unit of bl")
       ->capture_default_str();
@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-modulation", o.learner.max_stride_modulation,
                  "bound on the stride modulation k_bl bl, rad (default: none)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1e-6, 10.0));
   app.add_option("--threshold", o.learner.threshold, "detection threshold (Eq. 3.21), normalised units")
       ->capture_default_str();
   app.add_flag("--no-learning{false}", o.learn, "baseline: record the learning signals but do not learn");
