@@ -33,7 +33,8 @@ struct ReflexBoost {
 ///   the next one is boosted, so the boost always covers a whole swing.
 /// - **active**: from the tick the leg lifts off (leg_in_swing goes false →
 ///   true) to the tick it touches down, update() returns
-///   (hip_boost, knee_boost) = (k_rs, k_rk); at all other times (0, 0).
+///   (hip_boost, knee_boost) = (k_rs, k_rk); at all other times (0, 0), except
+///   for the hold below.
 ///   fired_count() counts activations.
 /// - on touchdown the boost is released and the cool-down starts: no trigger
 ///   is accepted for `cooldown` seconds, so one obstacle gives one reflex.
