@@ -245,8 +245,12 @@ inline void fingerprint_params(Fingerprint& f, const StmMap::Params& p) {
   f.real(p.cooldown);
   f.real(p.memory_floor);
 }
-// A new StmMap::Params field must be fingerprinted above; this trips when one is added.
-static_assert(sizeof(StmMap::Params) == 12 * sizeof(Scalar), "fingerprint every StmMap::Params field");
+// A new StmMap::Params field must be fingerprinted above; this trips when
+// one is added (the mirror has the fields listed above, so padding matches).
+struct StmMapParamsFingerprinted {
+  Scalar fields[12];
+};
+static_assert(sizeof(StmMap::Params) == sizeof(StmMapParamsFingerprinted), "fingerprint every StmMap::Params field");
 inline void fingerprint_params(Fingerprint& f, const HopfCpg::Params& p) {
   f.tag("HopfCpg");
   f.real(p.period);
@@ -279,7 +283,11 @@ inline void fingerprint_params(Fingerprint& f, const StepOverReflex::Params& p) 
   f.real(p.cooldown);
   f.real(p.hip_hold);
 }
-static_assert(sizeof(StepOverReflex::Params) == sizeof(Index) + 5 * sizeof(Scalar),
+struct StepOverReflexParamsFingerprinted {
+  Index leg;
+  Scalar reals[5];
+};
+static_assert(sizeof(StepOverReflex::Params) == sizeof(StepOverReflexParamsFingerprinted),
               "fingerprint every StepOverReflex::Params field");
 inline void fingerprint_params(Fingerprint& f, const StrideDivider::Params& p) {
   f.tag("StrideDivider");
