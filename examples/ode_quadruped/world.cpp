@@ -32,6 +32,12 @@ constexpr double kBaseNormalZ = 0.64;
 World::World(const WorldParams& world, const RobotParams& robot, const RangeParams& range, std::uint64_t seed)
     : p_(world) {
   ode_acquire();
+  // ODE keeps one global random generator (dWorldQuickStep draws from it to
+  // reorder constraints), starting at seed 0 in a fresh process. Reset it
+  // for every world, so a run in a process that already ran one (a test, a
+  // benchmark) is the same as the command-line run; the physics is chaotic,
+  // so without this the second run in a process diverges from the first.
+  dRandSetSeed(0);
   world_ = dWorldCreate();
   dWorldSetGravity(world_, 0, 0, p_.gravity);
   dWorldSetERP(world_, p_.erp);
