@@ -11,6 +11,7 @@
 #include <random>
 #include <string>
 
+#include "hurdle/detail/symmetric.hpp"
 #include "hurdle/predict/lms.hpp"
 #include "hurdle/predict/newton.hpp"
 #include "hurdle/predict/nlms.hpp"
@@ -347,4 +348,36 @@ TEST_CASE("Predictor and RateSchedule concepts accept the models and reject impo
   STATIC_REQUIRE_FALSE(Predictor<MissingLearn>);
   STATIC_REQUIRE(RateSchedule<ConfidenceRate>);
 #endif
+}
+
+TEST_CASE("forget_add_regularise equals the inverse of lambda H + u u^T + rho e_k e_k^T", "[predict][newton]") {
+  // An SPD P = H^{-1}, both triangles filled; the update reads and writes the upper one.
+  const Index n = 5;
+  Matrix a(n, n);
+  a << 2, 0.3, -0.1, 0.2, 0, 0.3, 1.5, 0.4, 0, 0.1, -0.1, 0.4, 1.8, -0.3, 0.2, 0.2, 0, -0.3, 1.2, 0.25, 0, 0.1,
+      0.2, 0.25, 0.9;
+  const Matrix p0 = a.inverse();
+  Vector u(n);
+  u << 1.0, 0.4, -0.7, 0.2, 0.9;
+  const Scalar lambda = 0.7;
+  const Index k = 2;
+  for (Scalar rho : {0.0, 0.3}) {
+    Matrix p = p0;
+    Vector g(n), c(n);
+    const auto [denom, beta] = detail::forget_add_regularise(p, u, lambda, k, rho, g, c);
+    Matrix h = lambda * a + u * u.transpose();
+    const Matrix forgotten = h.inverse();
+    h(k, k) += rho;
+    const Matrix expected = h.inverse();
+    for (Index col = 0; col < n; ++col)
+      for (Index r = 0; r <= col; ++r) CHECK(p(r, col) == Approx(expected(r, col)).margin(1e-12));
+    CHECK(g.isApprox(p0 * u, 1e-13));
+    CHECK(denom == Approx(lambda + u.dot(p0 * u)));
+    if (rho > 0) {
+      CHECK(c.isApprox(forgotten.col(k), 1e-12));
+      CHECK(beta == Approx(rho / (1 + rho * forgotten(k, k))));
+    } else {
+      CHECK(beta == 0.0);
+    }
+  }
 }

@@ -34,7 +34,7 @@
 /// |     rank-1 on the upper triangle         |                                         |
 /// | Newton learn: P u, mu .* d, rank-1 on W  | (2n^2 - n) + s + 2 n s                  |
 /// | Rls learn: mean mu, lambda               | s + 2                                   |
-/// |   forget_and_add as Newton observe       | (2n^2 - n) + (2n + 1) + n(n+1) + n      |
+/// |   forgetting update as Newton observe    | (2n^2 - n) + (2n + 1) + n(n+1) + n      |
 /// |                                          |   + n(n+1)/2 + 1                        |
 /// |   k = g / (lambda + u.g)                 | 2n + n                                  |
 /// |   W_j += k d^T                           | 2 n s                                   |

@@ -50,33 +50,16 @@ void upper_rank_update(Block&& p, ConstVectorView v, Scalar alpha, Scalar scale)
   }
 }
 
-/// Forgetting-factor inverse update for H <- lambda H + u u^T (Sherman-Morrison):
-/// P <- (P - g g^T / (lambda + u^T g)) / lambda with g = P u.
-/// @param g work vector, size of u; holds P u (the old P) on return
-template <class Block>
-void forget_and_add(Block&& p, ConstVectorView u, Scalar lambda, VectorView g) noexcept {
-  symmetric_product(p, u, g);
-  const Scalar denom = lambda + u.dot(g);
-  upper_rank_update(p, g, -1.0 / denom, lambda != 1.0 ? 1.0 / lambda : 1.0);
-}
-
-/// Adds rho e_k e_k^T to H (a rank-1 regulariser on one coordinate):
-/// P <- P - rho c c^T / (1 + rho c_k), c = P e_k.
+/// Two rank-1 updates of P = H^{-1} in one pass over the triangle:
+///   forgetting (Sherman-Morrison) for H <- lambda H + u u^T:
+///     P <- (P - g g^T / (lambda + u^T g)) / lambda, g = P u;
+///   then the regulariser rho e_k e_k^T added to H:
+///     P <- P - rho c c^T / (1 + rho c_k), c = P e_k of the forgotten P.
 /// Cycling k over the n coordinates keeps H >= delta on every diagonal entry
 /// the data do not excite, so P stays bounded under forgetting (no wind-up).
-/// @param c work vector of size n
-template <class Block>
-void add_diagonal_regulariser(Block&& p, Index k, Scalar rho, VectorView c) noexcept {
-  if (rho <= 0.0) return;
-  const Index n = p.rows();
-  for (Index i = 0; i < n; ++i) c(i) = i <= k ? p(i, k) : p(k, i);
-  upper_rank_update(p, c, -rho / (1.0 + rho * c(k)), 1.0);
-}
-
-/// forget_and_add then add_diagonal_regulariser in one pass over the
-/// triangle: column k of the forgotten P (the regulariser's c) is formed
-/// from the old P and g first, with the very operations the rank update
-/// would apply to it, so the result equals the two calls in sequence.
+/// Column k of the forgotten P (c) is formed from the old P and g first,
+/// with the operations the first update applies to it, so the pass gives
+/// what the two updates in sequence give.
 /// @param g work vector: P_old u on return
 /// @param c work vector: c = P e_k of the forgotten P on return (if rho > 0)
 /// @return {lambda + u^T g, rho / (1 + rho c_k)} (the second 0 if rho <= 0)
