@@ -683,7 +683,9 @@ std::string list(const std::vector<int>& v) {
 void rejudge(Outcome& r, bool success, std::string verdict, const nlohmann::json& extra) {
   if (!r.trials.empty() && r.trials.back().fallen) {
     success = false;
-    verdict = "VERDICT: fell in trial " + std::to_string(r.trials.size()) + " (" + verdict.substr(9) + ")";
+    const std::string prefix = "VERDICT: ";
+    const std::string judged = verdict.rfind(prefix, 0) == 0 ? verdict.substr(prefix.size()) : verdict;
+    verdict = prefix + "fell in trial " + std::to_string(r.trials.size()) + " (" + judged + ")";
   }
   nlohmann::json j = nlohmann::json::parse(r.json);
   for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
