@@ -239,7 +239,7 @@ class Controller {
   Cpg& cpg() noexcept { return cpg_; }
   const StepOverReflex& reflex() const noexcept { return reflex_; }
   StepOverReflex& reflex() noexcept { return reflex_; }
-  /// k_bl bl, the hip amplitude change applied now, rad.
+  /// k_bl bl clamped to +-max_stride_modulation: the hip amplitude change applied now, rad.
   Scalar stride_modulation() const noexcept {
     const Scalar limit = params_.max_stride_modulation;
     return std::clamp(params_.stride_gain * map_.output(), -limit, limit);
