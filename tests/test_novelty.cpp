@@ -1,10 +1,16 @@
 // SPDX-License-Identifier: MIT
 // Gain rules and the thresholded output: F of Eq. 3.23 at chosen errors, the
 // bounded update of Eq. 3.22, the sign convention of the detection stage.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
+#include "hurdle/detail/exp_bounded.hpp"
 #include "hurdle/detection.hpp"
 #include "hurdle/novelty/confidence_gain.hpp"
 #include "hurdle/novelty/gaussian_gain.hpp"
@@ -14,6 +20,19 @@
 
 using namespace hurdle;
 using hurdle_test::Approx;
+
+namespace {
+
+/// Distance in units in the last place between two positive finite doubles
+/// (their bit patterns, as integers, are in the same order as the values).
+std::int64_t ulps_apart(Scalar a, Scalar b) {
+  std::int64_t ia = 0, ib = 0;
+  std::memcpy(&ia, &a, sizeof ia);
+  std::memcpy(&ib, &b, sizeof ib);
+  return ia > ib ? ia - ib : ib - ia;
+}
+
+}  // namespace
 
 TEST_CASE("Gaussian F is 1/2 at zero error and tends to -1/2 for large errors (Eq. 3.23)", "[novelty][gaussian]") {
   GaussianGain gain(GridShape{1, 1, 0}, GaussianGain::Params{});  // mu = 0, sigma = 0.1
@@ -159,4 +178,155 @@ TEST_CASE("GainRule concept accepts the models and rejects others", "[novelty][c
 #if HURDLE_HAS_CONCEPTS
   STATIC_REQUIRE(GainRule<GaussianGain>);
 #endif
+}
+
+TEST_CASE("The Gaussian gain's inline exp is within 1 ulp of std::exp over [-40, 0]", "[novelty][gaussian]") {
+  // The range the gain uses: x = -(d - mu)^2 / (2 sigma^2) <= 0, clamped at
+  // -40, below which -1/2 + e^x rounds to -1/2 whatever e^x is.
+  std::vector<Scalar> x;
+  for (int k = 0; k <= 40000; ++k) x.push_back(-40.0 * k / 40000.0);  // includes -40 and 0
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<Scalar> uni(-40.0, 0.0), small(-1e-3, 0.0);
+  for (int k = 0; k < 20000; ++k) x.push_back(uni(rng));
+  for (int k = 0; k < 2000; ++k) x.push_back(small(rng));  // F near +1/2
+  std::int64_t worst = 0;
+  for (const Scalar v : x) worst = std::max(worst, ulps_apart(detail::exp_bounded(v), std::exp(v)));
+  CHECK(worst <= 1);
+  CHECK(detail::exp_bounded(0.0) == 1.0);
+  // The two-lane form gives the scalar form's bits.
+  std::vector<Scalar> y(x.size());
+  detail::exp_bounded(static_cast<Index>(x.size()), x.data(), y.data());
+  std::size_t same = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) same += y[k] == detail::exp_bounded(x[k]) ? 1 : 0;
+  CHECK(same == x.size());
+  // e^-40 = 4.2e-18 is below half an ulp of 1/2 (2^-55 = 2.8e-17).
+  CHECK(detail::exp_bounded(-40.0) - 0.5 == -0.5);
+  CHECK(std::exp(-38.0) - 0.5 > -0.5);
+}
+
+TEST_CASE("The Gaussian gain update matches g (1 + alpha F) with libm's exp to 4 eps g", "[novelty][gaussian]") {
+  // Plain Eqs. 3.22-3.23 with std::exp, the exponent formed as the update
+  // forms it, -(d - mu)^2 (1 / (2 sigma^2)), so only the exp differs. The inline exp is within 1 ulp of
+  // it, so F differs by at most 2^-53 (e^x - 1/2 is exact for e^x in
+  // [1/4, 1] and e^x's ulp is smaller below) and g (1 + alpha F) by at
+  // most alpha g 2^-53 plus its two roundings: 4 eps g bounds both.
+  // Errors beyond 0.9 (x < -40) give F = -1/2 exactly in both.
+  for (const Index sensors : {Index{5}, Index{10}}) {
+    GaussianGain::Params params;
+    params.mean = 0.01;
+    params.sigma = 0.12;
+    params.bounds.rate = 1.9;
+    params.bounds.max_gain = 3.0;
+    const GridShape shape{sensors, 3, 0};
+    GaussianGain gain(shape, params);
+    std::vector<Scalar> g(shape.cells(), params.bounds.initial_gain);
+    std::mt19937 rng(static_cast<unsigned>(5 + sensors));
+    std::uniform_real_distribution<Scalar> uni(-0.6, 0.6), far(0.9, 3.0);
+    Vector d(sensors), beta = Vector::Zero(sensors);
+    Scalar worst = 0.0;
+    bool far_exact = true;
+    for (int it = 0; it < 600; ++it) {
+      const Index j = it % 3;
+      for (Index i = 0; i < sensors; ++i) d(i) = (it + i) % 7 == 0 ? params.mean + far(rng) : uni(rng);
+      gain.update(j, d, beta);
+      for (Index i = 0; i < sensors; ++i) {
+        const Index c = j * sensors + i;
+        const Scalar dm = d(i) - params.mean;
+        const Scalar f = -0.5 + std::exp(-(dm * dm) * (0.5 / (params.sigma * params.sigma)));
+        const Scalar next = std::clamp(g[c] * (1.0 + params.bounds.rate * f), params.bounds.min_gain,
+                                       params.bounds.max_gain);
+        const Scalar err = std::abs(gain.gains()(c) - next) / g[c];
+        worst = std::max(worst, err);
+        if ((it + i) % 7 == 0) far_exact = far_exact && gain.gains()(c) == next;
+        g[c] = gain.gains()(c);  // follow the gain's own trajectory: the bound is per update
+      }
+    }
+    CHECK(worst <= 4 * std::numeric_limits<Scalar>::epsilon());
+    CHECK(far_exact);
+  }
+  // factor() is the update's F: one cell of gain 1 at alpha 1 becomes 1 + F.
+  GaussianGain::Params params;
+  params.bounds.rate = 1.0;
+  params.bounds.max_gain = 2.0;
+  for (const Scalar e : {0.0, 0.03, -0.07, 0.1, 0.25, 0.5, 0.9, 5.0}) {
+    GaussianGain gain(GridShape{1, 1, 0}, params);
+    gain.update(0, Vector::Constant(1, e), Vector::Zero(1));
+    CHECK(gain.gains()(0) == 1.0 + gain.factor(e));
+  }
+}
+
+TEST_CASE("The confidence gain's two-lane pass equals clamp(g (1 + alpha (beta - 1/2))) to the bit", "[novelty][confidence]") {
+  ConfidenceGain::Params params;
+  params.bounds.rate = 1.7;
+  params.bounds.max_gain = 1.5;
+  params.bounds.min_gain = 1e-3;
+  for (const Index sensors : {Index{5}, Index{10}}) {
+    const GridShape shape{sensors, 2, 0};
+    ConfidenceGain gain(shape, params);
+    std::vector<Scalar> g(shape.cells(), params.bounds.initial_gain);
+    std::mt19937 rng(static_cast<unsigned>(23 + sensors));
+    std::uniform_real_distribution<Scalar> unit(0.0, 1.0);
+    Vector d = Vector::Zero(sensors), beta(sensors);
+    Index floored = 0, capped = 0;
+    for (int it = 0; it < 400; ++it) {
+      const Index j = it % 2;
+      // Long low-confidence runs drive cells to the floor, high ones to the cap.
+      for (Index i = 0; i < sensors; ++i) beta(i) = (it / 40) % 2 == 0 ? 0.3 * unit(rng) : 0.7 + 0.3 * unit(rng);
+      gain.update(j, d, beta);
+      for (Index i = 0; i < sensors; ++i) {
+        const Index c = j * sensors + i;
+        const Scalar next = g[c] * (1.0 + params.bounds.rate * (beta(i) - 0.5));
+        g[c] = next < params.bounds.min_gain ? params.bounds.min_gain
+                                             : (next > params.bounds.max_gain ? params.bounds.max_gain : next);
+        REQUIRE(gain.gains()(c) == g[c]);
+        floored += g[c] == params.bounds.min_gain ? 1 : 0;
+        capped += g[c] == params.bounds.max_gain ? 1 : 0;
+      }
+    }
+    CHECK(floored > 0);
+    CHECK(capped > 0);
+  }
+}
+
+TEST_CASE("The stage's d = y - h and thresholded o = g d equal the plain formulas to the bit", "[novelty][detection]") {
+  // Eq. 3.2 and Eq. 3.21 per cell from the stage's own h and the gains
+  // before the update, at 5 (a scalar tail) and 10 cells, both polarities,
+  // through the warm-up.
+  using Stage = DetectionStage<Lms, ConfidenceRate, GaussianGain>;
+  for (const Index sensors : {Index{5}, Index{10}}) {
+    for (const Polarity polarity : {Polarity::both, Polarity::nearer}) {
+      Stage::Params params;
+      params.threshold = 0.05;
+      params.polarity = polarity;
+      params.warmup_iterations = 3;
+      const GridShape shape{sensors, 2, 2};
+      Stage stage(shape, params);
+      std::mt19937 rng(static_cast<unsigned>(sensors) + (polarity == Polarity::both ? 0u : 100u));
+      std::uniform_real_distribution<Scalar> uni(-1.0, 1.0);
+      Vector u(3), y(sensors);
+      Index cold = 0, passed = 0;
+      for (int it = 0; it < 200; ++it) {
+        const Index j = it % 2;
+        u << 1.0, uni(rng), uni(rng);
+        for (Index i = 0; i < sensors; ++i) y(i) = 0.5 + 0.3 * u(1) + (it % 9 == 4 ? 0.4 * uni(rng) : 0.02 * uni(rng));
+        const Vector g = stage.gains().segment(j * sensors, sensors);
+        const bool warm = stage.iterations()(j) >= 3.0;
+        REQUIRE(stage.update(j, u, y) == DetectionStatus::ok);
+        for (Index i = 0; i < sensors; ++i) {
+          const Index c = j * sensors + i;
+          const Scalar d = y(i) - stage.predictions()(c);
+          REQUIRE(stage.errors()(c) == d);
+          const Scalar scaled = g(i) * d;
+          const bool sign_ok = polarity == Polarity::both || scaled < 0.0;
+          const Scalar o = warm && sign_ok && std::abs(scaled) > 0.05 ? scaled : 0.0;
+          REQUIRE(stage.detections()(c) == o);
+          REQUIRE(std::signbit(stage.detections()(c)) == std::signbit(o));
+          cold += warm ? 0 : 1;
+          passed += o != 0.0 ? 1 : 0;
+        }
+      }
+      CHECK(cold == 6 * sensors);  // 3 cold iterations of each of the 2 phases
+      CHECK(passed > 0);
+    }
+  }
 }

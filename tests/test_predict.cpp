@@ -7,9 +7,11 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "hurdle/detail/symmetric.hpp"
 #include "hurdle/predict/lms.hpp"
@@ -378,6 +380,51 @@ TEST_CASE("forget_add_regularise equals the inverse of lambda H + u u^T + rho e_
       CHECK(beta == Approx(rho / (1 + rho * forgotten(k, k))));
     } else {
       CHECK(beta == 0.0);
+    }
+  }
+}
+
+TEST_CASE("ConfidenceRate's two-lane pass equals the plain per-cell formula to the bit", "[predict][rate]") {
+  // The schedule of Eqs. 3.17-3.19 written out per cell, with its own ring
+  // of |d| and the window summed slot 0, 1, ... in order (the schedule's
+  // order): the same operations per cell, so equality is exact. 5 and 7
+  // cells leave a scalar tail after the pairs; window 3 and 5, 2 phases.
+  for (const Index sensors : {Index{5}, Index{7}, Index{10}}) {
+    for (const Index window : {Index{3}, Index{5}}) {
+      const GridShape shape{sensors, 2, 1};
+      ConfidenceRate::Params params;
+      params.alpha1 = 0.7;
+      params.alpha2 = 0.3;
+      params.window = window;
+      ConfidenceRate rate(shape, params);
+      std::vector<Scalar> beta(shape.cells(), 0.0), e(shape.cells(), 0.0), ring(shape.cells() * window, 0.0);
+      std::vector<Scalar> n(2, 0.0);
+      std::mt19937 rng(static_cast<unsigned>(41 + sensors + window));
+      std::uniform_real_distribution<Scalar> uni(-1.5, 1.5);  // |d| > 1 exercises the clamp of e
+      Vector d(sensors), mu(sensors);
+      for (int it = 0; it < 120; ++it) {
+        const Index j = it % 2;
+        for (Index i = 0; i < sensors; ++i) d(i) = it % 11 == 3 ? 0.02 * uni(rng) : uni(rng);
+        const Scalar eta = 0.25 + 0.001 * it;
+        rate.update(j, d, eta, mu);
+        const auto slot = static_cast<Index>(n[j]) % window;
+        const Index filled = std::min(static_cast<Index>(n[j]) + 1, window);
+        n[j] += 1.0;
+        const Scalar refill = params.alpha2 * experience(n[j]);
+        for (Index i = 0; i < sensors; ++i) {
+          const Index c = j * sensors + i;
+          const Scalar expected_mu = eta * (1.0 - beta[c]);
+          ring[c * window + slot] = std::abs(d(i));
+          Scalar sum = 0.0;
+          for (Index r = 0; r < filled; ++r) sum += ring[c * window + r];
+          e[c] = std::min(sum / static_cast<Scalar>(filled), 1.0);
+          beta[c] = params.alpha1 * (1.0 - e[c]) * (1.0 - e[c]) * beta[c] + refill;
+          REQUIRE(mu(i) == expected_mu);
+          REQUIRE(rate.mean_error()(c) == e[c]);
+          REQUIRE(rate.confidence()(c) == beta[c]);
+        }
+      }
+      CHECK(rate.iterations()(0) == 60.0);
     }
   }
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "hurdle/detail/lanes.hpp"
 #include "hurdle/novelty/concept.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/predict/rate_concept.hpp"
@@ -98,18 +99,12 @@ class DetectionStage {
 
     predictor_.observe(j, u);
     predictor_.predict(j, u, h);
-    for (Index i = 0; i < ns; ++i) d(i) = y(i) - h(i);
+    subtract(ns, y.data(), h.data(), d.data());
     rate_.update(j, d, predictor_.max_rate(j), mu);
     predictor_.learn(j, u, d, mu);
 
     const bool warm = iterations_(j) >= static_cast<Scalar>(params_.warmup_iterations);
-    const Scalar* g = gain_.gains().data() + first;
-    Scalar* o = detections_.data() + first;
-    for (Index i = 0; i < ns; ++i) {
-      const Scalar scaled = g[i] * d(i);
-      const bool signed_ok = params_.polarity == Polarity::both || scaled < 0.0;
-      o[i] = warm && signed_ok && std::abs(scaled) > params_.threshold ? scaled : 0.0;
-    }
+    apply_threshold(ns, warm, gain_.gains().data() + first, d.data(), detections_.data() + first);
     gain_.update(j, d, rate_.confidence().segment(first, ns));
     iterations_(j) += 1.0;
     return DetectionStatus::ok;
@@ -150,6 +145,43 @@ class DetectionStage {
       if (!std::isfinite(v(k))) return false;
     }
     return true;
+  }
+
+  /// d = y - h over n cells.
+  static void subtract(Index n, const Scalar* y, const Scalar* h, Scalar* d) noexcept {
+    Index i = 0;
+#if HURDLE_HAVE_LANES
+    // Two lanes at a time (detail/lanes.hpp): element-wise, identical
+    // results, vector code at -O2 too.
+    for (; i + 2 <= n; i += 2) detail::store2(d + i, detail::load2(y + i) - detail::load2(h + i));
+#endif
+    for (; i < n; ++i) d[i] = y[i] - h[i];
+  }
+
+  /// o = g d where |g d| > th (and g d < 0 under Polarity::nearer) once the
+  /// phase is warm, else 0 (Eq. 3.21), over n cells.
+  void apply_threshold(Index n, bool warm, const Scalar* g, const Scalar* d, Scalar* o) const noexcept {
+    const bool both = params_.polarity == Polarity::both;
+    const Scalar th = params_.threshold;
+    Index i = 0;
+#if HURDLE_HAVE_LANES
+    // Two cells at a time, the scalar test per lane as a mask (detail/lanes.hpp).
+    using detail::Double2;
+    const Double2 zero = {0.0, 0.0};
+    const Double2 limit = {th, th};
+    const detail::Mask2 pass = {warm ? -1 : 0, warm ? -1 : 0};
+    const detail::Mask2 any_sign = {both ? -1 : 0, both ? -1 : 0};
+    for (; i + 2 <= n; i += 2) {
+      const Double2 scaled = detail::load2(g + i) * detail::load2(d + i);
+      const detail::Mask2 keep = pass & (any_sign | (scaled < zero)) & (detail::abs2(scaled) > limit);
+      detail::store2(o + i, detail::select2(keep, scaled, zero));
+    }
+#endif
+    for (; i < n; ++i) {
+      const Scalar scaled = g[i] * d[i];
+      const bool signed_ok = both || scaled < 0.0;
+      o[i] = warm && signed_ok && std::abs(scaled) > th ? scaled : 0.0;
+    }
   }
 
   template <class Self, class Visitor>

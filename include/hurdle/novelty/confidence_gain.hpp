@@ -29,7 +29,16 @@ class ConfidenceGain {
 
   void update(Index j, ConstVectorView, ConstVectorView beta) noexcept {
     Scalar* g = gains_.data() + j * shape_.sensors;
-    for (Index i = 0; i < shape_.sensors; ++i) g[i] = detail::bounded_gain(g[i], beta(i) - 0.5, params_.bounds);
+    const Scalar* b = beta.data();
+    Index i = 0;
+#if HURDLE_HAVE_LANES
+    // Two cells at a time, the scalar loop's operations per lane: identical
+    // results, vector code at -O2 too (detail/lanes.hpp).
+    for (; i + 2 <= shape_.sensors; i += 2) {
+      detail::store2(g + i, detail::bounded_gain2(detail::load2(g + i), detail::load2(b + i) - 0.5, params_.bounds));
+    }
+#endif
+    for (; i < shape_.sensors; ++i) g[i] = detail::bounded_gain(g[i], b[i] - 0.5, params_.bounds);
   }
 
   const Vector& gains() const noexcept { return gains_; }

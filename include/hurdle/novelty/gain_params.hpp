@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hurdle/detail/lanes.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -41,6 +42,18 @@ inline Scalar bounded_gain(Scalar g, Scalar f, const GainBounds& b) noexcept {
   const Scalar floored = next < b.min_gain ? b.min_gain : next;
   return floored > b.max_gain ? b.max_gain : floored;
 }
+
+#if HURDLE_HAVE_LANES
+/// bounded_gain for two cells, one per lane, the same operations in the
+/// same order (detail/lanes.hpp): identical results.
+inline Double2 bounded_gain2(Double2 g, Double2 f, const GainBounds& b) noexcept {
+  const Double2 lo = {b.min_gain, b.min_gain};
+  const Double2 hi = {b.max_gain, b.max_gain};
+  const Double2 next = g * (1.0 + b.rate * f);
+  const Double2 floored = select2(next < lo, lo, next);
+  return select2(floored > hi, hi, floored);
+}
+#endif
 
 }  // namespace detail
 }  // namespace hurdle

@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "hurdle/detail/exp_bounded.hpp"
+#include "hurdle/detail/lanes.hpp"
 #include "hurdle/novelty/concept.hpp"
 #include "hurdle/novelty/gain_params.hpp"
 #include "hurdle/types.hpp"
@@ -32,20 +34,32 @@ class GaussianGain {
     gains_ = Vector::Constant(shape.cells(), params.bounds.initial_gain);
   }
 
-  /// F(d) of Eq. 3.23, in [-1/2, 1/2].
+  /// F(d) of Eq. 3.23, in [-1/2, 1/2], as update() computes it.
   Scalar factor(Scalar d) const noexcept {
-    const Scalar z = (d - params_.mean) / params_.sigma;
-    return -0.5 + std::exp(-0.5 * z * z);
+    const Scalar dm = d - params_.mean;
+    return factor_from_exponent(-(dm * dm) * inv_two_sigma2());
   }
 
   void update(Index j, ConstVectorView d, ConstVectorView) noexcept {
-    // One scalar exp per cell: libm's (with its FMA path where the CPU has
-    // one) is faster here than Eigen's SSE2 vector exp over 5-10 values.
-    const Scalar inv_two_sigma2 = 0.5 / (params_.sigma * params_.sigma);
+    const Scalar inv = inv_two_sigma2();
     Scalar* g = gains_.data() + j * shape_.sensors;
-    for (Index i = 0; i < shape_.sensors; ++i) {
-      const Scalar dm = d(i) - params_.mean;
-      g[i] = detail::bounded_gain(g[i], std::exp(-(dm * dm) * inv_two_sigma2) - 0.5, params_.bounds);
+    const Scalar* err = d.data();
+    Index i = 0;
+#if HURDLE_HAVE_LANES
+    // Two cells at a time (detail/lanes.hpp), the scalar form's operations
+    // per lane, so both give identical results at -O2 and -O3.
+    using detail::Double2;
+    const Double2 lowest = {kExponentFloor, kExponentFloor};
+    for (; i + 2 <= shape_.sensors; i += 2) {
+      const Double2 dm = detail::load2(err + i) - params_.mean;
+      const Double2 x = -(dm * dm) * inv;
+      const Double2 f = detail::exp_bounded_impl<Double2, detail::Bits2>(detail::select2(x < lowest, lowest, x)) - 0.5;
+      detail::store2(g + i, detail::bounded_gain2(detail::load2(g + i), f, params_.bounds));
+    }
+#endif
+    for (; i < shape_.sensors; ++i) {
+      const Scalar dm = err[i] - params_.mean;
+      g[i] = detail::bounded_gain(g[i], factor_from_exponent(-(dm * dm) * inv), params_.bounds);
     }
   }
 
@@ -62,6 +76,21 @@ class GaussianGain {
   }
 
  private:
+  /// Below this exponent, e^x < 2^-55 and -1/2 + e^x rounds to -1/2 exactly,
+  /// as it does for every smaller x: clamping there changes no F and keeps
+  /// detail::exp_bounded inside its range.
+  static constexpr Scalar kExponentFloor = -40.0;
+
+  Scalar inv_two_sigma2() const noexcept { return 0.5 / (params_.sigma * params_.sigma); }
+
+  /// F = e^x - 1/2 for x = -(d - mu)^2 / (2 sigma^2) <= 0, with the inline
+  /// exp (detail::exp_bounded, within 1 ulp of libm's exp on [-40, 0],
+  /// tests/test_novelty.cpp) instead of a libm call: ~6.5 ns each, 10 per
+  /// phase at the Bioloid size.
+  static Scalar factor_from_exponent(Scalar x) noexcept {
+    return detail::exp_bounded(x < kExponentFloor ? kExponentFloor : x) - 0.5;
+  }
+
   GridShape shape_;
   Params params_;
   Vector gains_;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hurdle/detail/lanes.hpp"
 #include "hurdle/predict/rate_concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -107,15 +108,40 @@ class ConfidenceRate {
     Scalar* beta = confidence_.data() + j * ns;
     Scalar* e = mean_error_.data() + j * ns;
     Scalar* ring = recent_errors_.data() + j * ns * window;
-    for (Index i = 0; i < ns; ++i, ring += window) {
-      mu(i) = eta * (1.0 - beta[i]);
-      ring[slot] = std::abs(d(i));
+    Scalar* m = mu.data();
+    const Scalar* err = d.data();
+    const Scalar a1 = params_.alpha1;
+    Index i = 0;
+#if HURDLE_HAVE_LANES
+    // Two cells at a time, one per lane (detail/lanes.hpp): each lane sums
+    // its own ring column in the scalar loop's order, so the results are
+    // identical, and -O2 runs vector code as -O3 does.
+    using detail::Double2;
+    const Double2 one = {1.0, 1.0};
+    const auto count = static_cast<Scalar>(filled);
+    for (; i + 2 <= ns; i += 2, ring += 2 * window) {
+      const Double2 b = detail::load2(beta + i);
+      detail::store2(m + i, eta * (1.0 - b));
+      ring[slot] = std::abs(err[i]);
+      ring[window + slot] = std::abs(err[i + 1]);
+      Double2 sum = {0.0, 0.0};
+      for (Index r = 0; r < filled; ++r) sum += Double2{ring[r], ring[window + r]};
+      const Double2 mean = sum / count;
+      const Double2 capped = detail::select2(mean < one, mean, one);
+      detail::store2(e + i, capped);
+      const Double2 keep = 1.0 - capped;
+      detail::store2(beta + i, a1 * keep * keep * b + refill);
+    }
+#endif
+    for (; i < ns; ++i, ring += window) {
+      m[i] = eta * (1.0 - beta[i]);
+      ring[slot] = std::abs(err[i]);
       Scalar sum = 0;
       for (Index r = 0; r < filled; ++r) sum += ring[r];
       const Scalar mean = sum / static_cast<Scalar>(filled);
       e[i] = mean < 1.0 ? mean : 1.0;
       const Scalar keep = 1.0 - e[i];
-      beta[i] = params_.alpha1 * keep * keep * beta[i] + refill;
+      beta[i] = a1 * keep * keep * beta[i] + refill;
     }
   }
 
