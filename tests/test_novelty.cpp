@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "hurdle/detail/exp_bounded.hpp"
+#include "hurdle/detail/exp_table.hpp"
 #include "hurdle/detection.hpp"
 #include "hurdle/novelty/confidence_gain.hpp"
 #include "hurdle/novelty/gaussian_gain.hpp"
@@ -190,17 +190,21 @@ TEST_CASE("The Gaussian gain's inline exp is within 1 ulp of std::exp over [-40,
   for (int k = 0; k < 20000; ++k) x.push_back(uni(rng));
   for (int k = 0; k < 2000; ++k) x.push_back(small(rng));  // F near +1/2
   std::int64_t worst = 0;
-  for (const Scalar v : x) worst = std::max(worst, ulps_apart(detail::exp_bounded(v), std::exp(v)));
+  for (const Scalar v : x) worst = std::max(worst, ulps_apart(detail::exp_table(v), std::exp(v)));
   CHECK(worst <= 1);
-  CHECK(detail::exp_bounded(0.0) == 1.0);
+  CHECK(detail::exp_table(0.0) == 1.0);
+  CHECK(detail::exp_table(-std::log(2.0) * 3) == Approx(0.125).epsilon(2.3e-16));
+#if HURDLE_HAVE_LANES
   // The two-lane form gives the scalar form's bits.
-  std::vector<Scalar> y(x.size());
-  detail::exp_bounded(static_cast<Index>(x.size()), x.data(), y.data());
   std::size_t same = 0;
-  for (std::size_t k = 0; k < x.size(); ++k) same += y[k] == detail::exp_bounded(x[k]) ? 1 : 0;
-  CHECK(same == x.size());
+  for (std::size_t k = 0; k + 1 < x.size(); k += 2) {
+    const detail::Double2 y = detail::exp_table2(detail::Double2{x[k], x[k + 1]});
+    same += (y[0] == detail::exp_table(x[k]) ? 1 : 0) + (y[1] == detail::exp_table(x[k + 1]) ? 1 : 0);
+  }
+  CHECK(same == x.size() / 2 * 2);
+#endif
   // e^-40 = 4.2e-18 is below half an ulp of 1/2 (2^-55 = 2.8e-17).
-  CHECK(detail::exp_bounded(-40.0) - 0.5 == -0.5);
+  CHECK(detail::exp_table(-40.0) - 0.5 == -0.5);
   CHECK(std::exp(-38.0) - 0.5 > -0.5);
 }
 

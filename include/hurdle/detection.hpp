@@ -174,7 +174,7 @@ class DetectionStage {
     for (; i + 2 <= n; i += 2) {
       const Double2 scaled = detail::load2(g + i) * detail::load2(d + i);
       const detail::Mask2 keep = pass & (any_sign | (scaled < zero)) & (detail::abs2(scaled) > limit);
-      detail::store2(o + i, detail::select2(keep, scaled, zero));
+      detail::store2(o + i, detail::keep2(keep, scaled));
     }
 #endif
     for (; i < n; ++i) {

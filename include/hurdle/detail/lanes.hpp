@@ -6,6 +6,10 @@
 #include <cstdint>
 #include <cstring>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "hurdle/types.hpp"
 
 /// 1 when detail::Double2 exists (GCC and Clang); the loops that use it keep
@@ -55,6 +59,33 @@ inline Double2 select2(Mask2 m, Double2 a, Double2 b) noexcept {
   Bits2 mb;
   std::memcpy(&mb, &m, sizeof mb);
   return from_bits2((mb & bits2(a)) | (~mb & bits2(b)));
+}
+
+/// Per lane `a < b ? a : b`, the scalar form's comparison and operand
+/// order (so a NaN in either gives b, as in the scalar form). SSE2's MINPD
+/// is defined so; elsewhere a select.
+inline Double2 min2(Double2 a, Double2 b) noexcept {
+#if defined(__SSE2__)
+  return _mm_min_pd(a, b);
+#else
+  return select2(a < b, a, b);
+#endif
+}
+
+/// Per lane `a > b ? a : b` (MAXPD's definition; see min2).
+inline Double2 max2(Double2 a, Double2 b) noexcept {
+#if defined(__SSE2__)
+  return _mm_max_pd(a, b);
+#else
+  return select2(a > b, a, b);
+#endif
+}
+
+/// Per lane v where the mask is set, +0 elsewhere (`m ? v : 0.0`).
+inline Double2 keep2(Mask2 m, Double2 v) noexcept {
+  Bits2 mb;
+  std::memcpy(&mb, &m, sizeof mb);
+  return from_bits2(mb & bits2(v));
 }
 
 /// Per lane |v| (the sign bit cleared, as std::abs does, NaN included).

@@ -50,8 +50,9 @@ inline Double2 bounded_gain2(Double2 g, Double2 f, const GainBounds& b) noexcept
   const Double2 lo = {b.min_gain, b.min_gain};
   const Double2 hi = {b.max_gain, b.max_gain};
   const Double2 next = g * (1.0 + b.rate * f);
-  const Double2 floored = select2(next < lo, lo, next);
-  return select2(floored > hi, hi, floored);
+  // next < lo ? lo : next is lo > next ? lo : next; floored > hi ? hi :
+  // floored is hi < floored ? hi : floored.
+  return min2(hi, max2(lo, next));
 }
 #endif
 

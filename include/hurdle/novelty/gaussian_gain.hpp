@@ -3,9 +3,10 @@
 /// Gaussian gain rule: F = -1/2 + exp(-(d - mu)^2 / (2 sigma^2)) (Eq. 3.23).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
-#include "hurdle/detail/exp_bounded.hpp"
+#include "hurdle/detail/exp_table.hpp"
 #include "hurdle/detail/lanes.hpp"
 #include "hurdle/novelty/concept.hpp"
 #include "hurdle/novelty/gain_params.hpp"
@@ -47,14 +48,25 @@ class GaussianGain {
     Index i = 0;
 #if HURDLE_HAVE_LANES
     // Two cells at a time (detail/lanes.hpp), the scalar form's operations
-    // per lane, so both give identical results at -O2 and -O3.
+    // per lane, so both give identical results at -O2 and -O3. F of up to
+    // kChunk cells first, then their gains: fused into one loop the same
+    // code ran 2x slower here (g++ 12, Zen 5: the gain's load and store
+    // between the table loads of consecutive cells).
     using detail::Double2;
     const Double2 lowest = {kExponentFloor, kExponentFloor};
-    for (; i + 2 <= shape_.sensors; i += 2) {
-      const Double2 dm = detail::load2(err + i) - params_.mean;
-      const Double2 x = -(dm * dm) * inv;
-      const Double2 f = detail::exp_bounded_impl<Double2, detail::Bits2>(detail::select2(x < lowest, lowest, x)) - 0.5;
-      detail::store2(g + i, detail::bounded_gain2(detail::load2(g + i), f, params_.bounds));
+    constexpr Index kChunk = 8;
+    alignas(16) Scalar f[kChunk];
+    while (i + 2 <= shape_.sensors) {
+      const Index pairs_end = std::min(shape_.sensors - i, kChunk) / 2 * 2;
+      for (Index c = 0; c < pairs_end; c += 2) {
+        const Double2 dm = detail::load2(err + i + c) - params_.mean;
+        const Double2 x = -(dm * dm) * inv;
+        detail::store2(f + c, detail::exp_table2(detail::max2(lowest, x)) - 0.5);
+      }
+      for (Index c = 0; c < pairs_end; c += 2) {
+        detail::store2(g + i + c, detail::bounded_gain2(detail::load2(g + i + c), detail::load2(f + c), params_.bounds));
+      }
+      i += pairs_end;
     }
 #endif
     for (; i < shape_.sensors; ++i) {
@@ -78,17 +90,17 @@ class GaussianGain {
  private:
   /// Below this exponent, e^x < 2^-55 and -1/2 + e^x rounds to -1/2 exactly,
   /// as it does for every smaller x: clamping there changes no F and keeps
-  /// detail::exp_bounded inside its range.
+  /// detail::exp_table inside its range.
   static constexpr Scalar kExponentFloor = -40.0;
 
   Scalar inv_two_sigma2() const noexcept { return 0.5 / (params_.sigma * params_.sigma); }
 
   /// F = e^x - 1/2 for x = -(d - mu)^2 / (2 sigma^2) <= 0, with the inline
-  /// exp (detail::exp_bounded, within 1 ulp of libm's exp on [-40, 0],
-  /// tests/test_novelty.cpp) instead of a libm call: ~6.5 ns each, 10 per
-  /// phase at the Bioloid size.
+  /// exp (detail::exp_table, within 1 ulp of libm's exp on [-40, 0],
+  /// tests/test_novelty.cpp) instead of a libm call, so the two-lane loop
+  /// has no call in it and -O2 and -O3 run the same code.
   static Scalar factor_from_exponent(Scalar x) noexcept {
-    return detail::exp_bounded(x < kExponentFloor ? kExponentFloor : x) - 0.5;
+    return detail::exp_table(x < kExponentFloor ? kExponentFloor : x) - 0.5;
   }
 
   GridShape shape_;

@@ -115,19 +115,25 @@ class ConfidenceRate {
 #if HURDLE_HAVE_LANES
     // Two cells at a time, one per lane (detail/lanes.hpp): each lane sums
     // its own ring column in the scalar loop's order, so the results are
-    // identical, and -O2 runs vector code as -O3 does.
+    // identical, and -O2 runs vector code as -O3 does. The new |d| enters
+    // the sum from a register and is stored after it: a 16-byte load of
+    // two slots over a just-stored one cannot be forwarded from the store,
+    // and stalled the first version of this loop to 3x the scalar one.
     using detail::Double2;
     const Double2 one = {1.0, 1.0};
     const auto count = static_cast<Scalar>(filled);
     for (; i + 2 <= ns; i += 2, ring += 2 * window) {
       const Double2 b = detail::load2(beta + i);
       detail::store2(m + i, eta * (1.0 - b));
-      ring[slot] = std::abs(err[i]);
-      ring[window + slot] = std::abs(err[i + 1]);
+      const Double2 fresh = detail::abs2(detail::load2(err + i));
       Double2 sum = {0.0, 0.0};
-      for (Index r = 0; r < filled; ++r) sum += Double2{ring[r], ring[window + r]};
+      for (Index r = 0; r < slot; ++r) sum += Double2{ring[r], ring[window + r]};
+      sum += fresh;
+      for (Index r = slot + 1; r < filled; ++r) sum += Double2{ring[r], ring[window + r]};
+      ring[slot] = fresh[0];
+      ring[window + slot] = fresh[1];
       const Double2 mean = sum / count;
-      const Double2 capped = detail::select2(mean < one, mean, one);
+      const Double2 capped = detail::min2(mean, one);  // mean < 1 ? mean : 1
       detail::store2(e + i, capped);
       const Double2 keep = 1.0 - capped;
       detail::store2(beta + i, a1 * keep * keep * b + refill);
