@@ -7,6 +7,7 @@ fraction of the core's peak, Newton vs LMS, controller ticks, and -O2 vs -O3.
   bench/ratios.py o3.json                       # one build
   bench/ratios.py o3a.json o3b.json             # several runs of one build, pooled
   bench/ratios.py o3.json --o2 o2.json          # and the -O2 / -O3 comparison
+  bench/ratios.py new.json --before old.json    # before/after of one build type
 
 Times are CPU times (the machine is shared, CPU time excludes other
 processes' slices); with repetitions the median of the repetitions is used,
@@ -131,21 +132,26 @@ def ode_table(runs):
               f"{fmt(100 * share if share is not None else None, 1)} % |")
 
 
-def compare_builds(o2, o3):
-    print("| benchmark | -O2 ns | -O3 ns | O2/O3 |")
+def compare_builds(o2, o3, labels=("-O2", "-O3")):
+    print(f"| benchmark | {labels[0]} ns | {labels[1]} ns | ratio |")
     print("|---|---:|---:|---:|")
+    slower = []
     for n in sorted(o3):
-        if not (n.startswith("phase/") or n.startswith("tick/")) or n.endswith("/split"):
+        if not (n.startswith("phase/") or n.startswith("tick/") or n.startswith("part/")) or n.endswith("/split"):
             continue
         a, b = med(o2, n), med(o3, n)
         if a and b:
             print(f"| {n} | {fmt(a)} | {fmt(b)} | {a / b:.2f} |")
+            if n.startswith("phase/hurdle/") and a / b > 1.2:
+                slower.append(n)
+    print(f"\nhurdle per-phase cases with ratio > 1.2: {len(slower)}" + (": " + ", ".join(slower) if slower else ""))
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("json", nargs="+", help="hurdle_bench --benchmark_format=json output(s) of one build")
     ap.add_argument("--o2", nargs="+", help="output(s) of a second build (e.g. -O2) compared against the first")
+    ap.add_argument("--before", nargs="+", help="output(s) of an older build of the same flags: before/after table")
     args = ap.parse_args()
     ctx, runs = load(args.json)
     print(f"build: {ctx.get('hurdle.build', '?')}; Eigen SIMD: {ctx.get('hurdle.eigen_simd', '?')}; "
@@ -165,6 +171,10 @@ def main():
         _, o2 = load(args.o2)
         print()
         compare_builds(o2, runs)
+    if args.before:
+        _, before = load(args.before)
+        print()
+        compare_builds(before, runs, ("before", "after"))
     return 0
 
 
