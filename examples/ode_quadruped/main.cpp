@@ -35,6 +35,10 @@ int main(int argc, char** argv) {
                  "k: the reflex arms when the paw is nearer the obstacle than k L (the dissertation's 1.3)")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 5.0));
+  app.add_option("--gap-strides", o.trial.gap_strides,
+                 "strides walked with no obstacle between trials (the memory of one trial fades in them)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
   app.add_option("--reflex-knee", o.gait.reflex_knee, "reflex extra knee amplitude k_rk, rad")->capture_default_str();
   app.add_option("--stride-gain", o.learner.stride_gain, "k_bl, rad of hip amplitude per unit of bl")
       ->capture_default_str();
@@ -44,6 +48,14 @@ int main(int argc, char** argv) {
                  "cap on each phase's weight norm ||w_j||; 1 is the dissertation's unit norm, more lets repeated "
                  "signals grow the response")
       ->capture_default_str();
+  app.add_option("--tau-bl", o.learner.tau_bl,
+                 "tau_bl of Eq. 3.30, s: how long bl keeps a phase's synapse s_j (0.2: a few phases)")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 100.0));
+  app.add_option("--stm-time-scale", o.learner.stm_time_scale,
+                 "T_s of Eq. 3.26, s: stretches the STM cells' rise and decay times")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 100.0));
   app.add_option("--max-modulation", o.learner.max_stride_modulation,
                  "bound on the stride modulation k_bl bl, rad (default: none)")
       ->check(CLI::Range(1e-6, 10.0));
@@ -75,8 +87,19 @@ int main(int argc, char** argv) {
   app.add_flag("--no-heading-reset{false}", o.trial.heading_reset, "do not reset the heading at each trial start");
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+  app.footer(
+      "learn-many chooses its own values for --reflex-hip, --reflex-knee, --gap-strides, --threshold, "
+      "--stride-gain, --alpha-stm, --max-weight-norm and --max-modulation unless they are given (it says which on "
+      "stderr); every other scenario uses the defaults shown.");
   CLI11_PARSE(app, argc, argv);
   o.progress = !quiet;
+  std::string chosen;
+  for (const auto& d : quadruped::scenario_defaults(o.scenario)) {
+    if (app.count(d.flag) > 0) continue;
+    d.apply(o);
+    chosen += " " + d.flag + " " + d.value;
+  }
+  if (!chosen.empty() && o.progress) std::cerr << o.scenario << " uses its own settings:" << chosen << '\n';
   // With the knee in front, the fore legs' stance posture mirrors the hind legs'.
   if (!o.robot.fore_paw_flexes_forward) o.gait.fore_hip_offset = -o.gait.fore_hip_offset;
   try {

@@ -278,6 +278,26 @@ std::string parts_string(unsigned parts) {
   return s.empty() ? "-" : s;
 }
 
+/// The learner's, reflex's and trials' settings in effect (after a
+/// scenario's own defaults), so a summary says what produced it.
+nlohmann::json settings_json(const Options& o) {
+  const auto finite_or_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  return {{"reflex_hip", o.gait.reflex_hip},
+          {"reflex_knee", o.gait.reflex_knee},
+          {"reflex_hip_hold", o.gait.reflex_hip_hold},
+          {"reflex_distance", o.trial.reflex_k},
+          {"gap_strides", o.trial.gap_strides},
+          {"threshold", o.learner.threshold},
+          {"stride_gain", o.learner.stride_gain},
+          {"alpha_stm", o.learner.alpha_stm},
+          {"max_weight_norm", o.learner.max_weight_norm},
+          {"max_stride_modulation", finite_or_null(o.learner.max_stride_modulation)},
+          {"tau_bl", o.learner.tau_bl},
+          {"stm_time_scale", o.learner.stm_time_scale},
+          {"phases", o.learner.phases},
+          {"noise", o.range.lookup.noise_scale}};
+}
+
 nlohmann::json trial_json(const TrialResult& r) {
   return {{"index", r.index},
           {"distance", r.distance},
@@ -424,6 +444,7 @@ Outcome run_trials(const Options& o, const Plan& plan, std::ostream& out, std::o
                       {"obstacle", {{"height", o.world.obstacle_height}, {"depth", o.world.obstacle_depth},
                                     {"width", o.world.obstacle_width}}},
                       {"verdict", res.verdict}};
+  j["settings"] = settings_json(o);
   j["trials"] = nlohmann::json::array();
   for (const auto& r : res.trials) j["trials"].push_back(trial_json(r));
   res.json = j.dump(2);
@@ -485,6 +506,28 @@ std::vector<std::string> scenario_names() {
   std::vector<std::string> v{"walk", "learn-fixed", "reflex-sweep"};
   for (const auto& n : ch5_scenario_names()) v.push_back(n);
   return v;
+}
+
+std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario) {
+  if (scenario != "learn-many") return {};
+  // Measured in examples/ode_quadruped/README.md ("What makes learn-many
+  // learnable"): a wider reflex widens the clean lift-off window; eight
+  // strides between trials let one trial's memory fade before the next
+  // (with two, the response to a pattern depended on the trial before); a
+  // lower threshold makes each pattern's detections reproducible; k_bl,
+  // alpha_stm and a growing weight norm give the map the authority to shift
+  // the approach by the 1-3 cm some positions need, and the modulation bound
+  // keeps the robot from falling over a large bl.
+  return {
+      {"--reflex-hip", "0.65", [](Options& o) { o.gait.reflex_hip = 0.65; }},
+      {"--reflex-knee", "0.8", [](Options& o) { o.gait.reflex_knee = 0.8; }},
+      {"--gap-strides", "8", [](Options& o) { o.trial.gap_strides = 8; }},
+      {"--threshold", "0.065", [](Options& o) { o.learner.threshold = 0.065; }},
+      {"--stride-gain", "2", [](Options& o) { o.learner.stride_gain = 2.0; }},
+      {"--alpha-stm", "5", [](Options& o) { o.learner.alpha_stm = 5.0; }},
+      {"--max-weight-norm", "8", [](Options& o) { o.learner.max_weight_norm = 8.0; }},
+      {"--max-modulation", "0.12", [](Options& o) { o.learner.max_stride_modulation = 0.12; }},
+  };
 }
 
 Outcome run_scenario(const Options& o, std::ostream& out, std::ostream& err) {

@@ -34,6 +34,8 @@ struct LearnerSettings {
   double reflex_cooldown = 2.0;   ///< s
   double alpha_stm = 5.0;         ///< alpha_stm of (3.28)
   double max_weight_norm = 1.0;   ///< cap on ||w_j|| (1: the dissertation's unit norm)
+  double tau_bl = 0.2;            ///< tau_bl of (3.30), s (the library's default)
+  double stm_time_scale = 1.0;    ///< T_s of (3.26), s (the library's default)
   /// Bound on k_bl bl, rad (infinite: none; hurdle::Controller::Params::max_stride_modulation).
   double max_stride_modulation = std::numeric_limits<double>::infinity();
 };
@@ -60,6 +62,8 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.stride_gain = ls.stride_gain;
   p.map.alpha_stm = ls.alpha_stm;
   p.map.max_weight_norm = ls.max_weight_norm;
+  p.map.tau_bl = ls.tau_bl;
+  p.map.stm_time_scale = ls.stm_time_scale;
   p.max_stride_modulation = ls.max_stride_modulation;
   return p;
 }

@@ -54,6 +54,21 @@ struct Outcome {
   std::string json;          ///< the summary document
 };
 
+/// One setting a scenario chooses for itself unless the command line gives
+/// it: the option's flag, what it sets, and how to say so.
+struct ScenarioDefault {
+  std::string flag;                    ///< e.g. "--gap-strides"
+  std::string value;                   ///< the value as the command line would spell it
+  void (*apply)(Options&) = nullptr;   ///< sets it
+};
+
+/// The settings `scenario` uses in place of the general defaults (empty for
+/// most). learn-many has its own: the general defaults are tuned for
+/// learn-fixed, and seven start positions need more (README, learn-many).
+/// hurdle_quadruped applies those the command line does not give;
+/// run_scenario takes its Options as they are.
+std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario);
+
 /// Names of the scenarios, for --help.
 std::vector<std::string> scenario_names();
 /// Runs options.scenario; writes the per-trial table to out, progress to err.
