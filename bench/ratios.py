@@ -8,10 +8,12 @@ fraction of the core's peak, Newton vs LMS, controller ticks, and -O2 vs -O3.
   bench/ratios.py o3a.json o3b.json             # several runs of one build, pooled
   bench/ratios.py o3.json --o2 o2.json          # and the -O2 / -O3 comparison
   bench/ratios.py new.json --before old.json    # before/after of one build type
+  bench/ratios.py ... --stat min                # minima instead of medians
 
 Times are CPU times (the machine is shared, CPU time excludes other
 processes' slices); with repetitions the median of the repetitions is used,
-tail figures (p99, max) take the largest over the repetitions.
+tail figures (p99, max) take the largest over the repetitions; --stat min
+takes the minimum time (and the largest rate) instead of the median.
 """
 import argparse
 import json
@@ -40,13 +42,21 @@ def ns(b):
     return b["cpu_time"] * unit
 
 
+# How the repetitions of a case are summarised: the median, or (--stat min)
+# the minimum, which slow spells of a shared machine do not move.
+STAT = statistics.median
+
+
 def med(runs, name, key=None):
     rs = runs.get(name)
     if not rs:
         return None
     vals = [ns(r) if key is None else r.get(key) for r in rs]
     vals = [v for v in vals if v is not None]
-    return statistics.median(vals) if vals else None
+    if not vals:
+        return None
+    # Rates (FLOPS, Hz) are best at their largest, times at their smallest.
+    return max(vals) if STAT is min and key in ("FLOPS", "Hz") else STAT(vals)
 
 
 def worst(runs, name, key):
@@ -152,7 +162,11 @@ def main():
     ap.add_argument("json", nargs="+", help="hurdle_bench --benchmark_format=json output(s) of one build")
     ap.add_argument("--o2", nargs="+", help="output(s) of a second build (e.g. -O2) compared against the first")
     ap.add_argument("--before", nargs="+", help="output(s) of an older build of the same flags: before/after table")
+    ap.add_argument("--stat", choices=("median", "min"), default="median",
+                    help="summary of a case's repetitions (default: median)")
     args = ap.parse_args()
+    global STAT
+    STAT = min if args.stat == "min" else statistics.median
     ctx, runs = load(args.json)
     print(f"build: {ctx.get('hurdle.build', '?')}; Eigen SIMD: {ctx.get('hurdle.eigen_simd', '?')}; "
           f"host: {ctx.get('host_name', '?')}; {ctx.get('date', '')}\n")
