@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
   app.footer(
-      "learn-many chooses its own values for --reflex-hip, --reflex-knee, --gap-strides, --threshold, "
+      "learn-many chooses its own values for --phases, --reflex-hip, --reflex-knee, --gap-strides, --threshold, "
       "--stride-gain, --alpha-stm, --max-weight-norm and --max-modulation unless they are given (it says which on "
       "stderr); every other scenario uses the defaults shown.");
   CLI11_PARSE(app, argc, argv);

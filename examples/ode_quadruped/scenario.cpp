@@ -514,11 +514,14 @@ std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario) {
   // learnable"): a wider reflex widens the clean lift-off window; eight
   // strides between trials let one trial's memory fade before the next
   // (with two, the response to a pattern depended on the trial before); a
-  // lower threshold makes each pattern's detections reproducible; k_bl,
-  // alpha_stm and a growing weight norm give the map the authority to shift
-  // the approach by the 1-3 cm some positions need, and the modulation bound
-  // keeps the robot from falling over a large bl.
+  // lower threshold makes each pattern's detections reproducible; 32
+  // phases tell neighbouring start positions (1 cm, 4.6 phases apart) apart
+  // on fewer shared cells; k_bl, alpha_stm and a growing weight norm give
+  // the map the authority to shift the approach by the 1-3 cm some
+  // positions need, and the modulation bound keeps the robot from falling
+  // over a large bl.
   return {
+      {"--phases", "32", [](Options& o) { o.learner.phases = 32; }},
       {"--reflex-hip", "0.65", [](Options& o) { o.gait.reflex_hip = 0.65; }},
       {"--reflex-knee", "0.8", [](Options& o) { o.gait.reflex_knee = 0.8; }},
       {"--gap-strides", "8", [](Options& o) { o.trial.gap_strides = 8; }},
