@@ -87,10 +87,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-heading-reset{false}", o.trial.heading_reset, "do not reset the heading at each trial start");
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
-  app.footer(
-      "learn-many chooses its own values for --phases, --reflex-hip, --reflex-knee, --gap-strides, --threshold, "
-      "--stride-gain, --alpha-stm, --max-weight-norm and --max-modulation unless they are given (it says which on "
-      "stderr); every other scenario uses the defaults shown.");
+  std::string own;
+  for (const auto& d : quadruped::scenario_defaults("learn-many")) own += " " + d.flag + " " + d.value;
+  app.footer("learn-many uses its own settings unless they are given:" + own +
+             " (it says which on stderr); every other scenario uses the defaults shown.");
   CLI11_PARSE(app, argc, argv);
   o.progress = !quiet;
   std::string chosen;

@@ -514,9 +514,9 @@ std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario) {
   // learnable"): a wider reflex widens the clean lift-off window; eight
   // strides between trials let one trial's memory fade before the next
   // (with two, the response to a pattern depended on the trial before); a
-  // lower threshold makes each pattern's detections reproducible; 32
-  // phases tell neighbouring start positions (1 cm, 4.6 phases apart) apart
-  // on fewer shared cells; k_bl, alpha_stm and a growing weight norm give
+  // lower threshold makes each pattern's detections reproducible; with 32
+  // phases neighbouring start positions (1 cm apart) are 4.6 phases apart
+  // instead of 2.3, so their patterns share fewer cells; k_bl, alpha_stm and a growing weight norm give
   // the map the authority to shift the approach by the 1-3 cm some
   // positions need, and the modulation bound keeps the robot from falling
   // over a large bl.
