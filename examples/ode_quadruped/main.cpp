@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
   std::string chosen;
   for (const auto& d : quadruped::scenario_defaults(o.scenario)) {
     if (app.count(d.flag) > 0) continue;
-    d.apply(o);
+    app.get_option(d.flag)->add_result(d.value)->run_callback();
     chosen += " " + d.flag + " " + d.value;
   }
   if (!chosen.empty() && o.progress) std::cerr << o.scenario << " uses its own settings:" << chosen << '\n';

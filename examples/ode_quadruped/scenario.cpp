@@ -516,20 +516,14 @@ std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario) {
   // (with two, the response to a pattern depended on the trial before); a
   // lower threshold makes each pattern's detections reproducible; with 32
   // phases neighbouring start positions (1 cm apart) are 4.6 phases apart
-  // instead of 2.3, so their patterns share fewer cells; k_bl, alpha_stm and a growing weight norm give
-  // the map the authority to shift the approach by the 1-3 cm some
-  // positions need, and the modulation bound keeps the robot from falling
-  // over a large bl.
+  // instead of 2.3, so their patterns share fewer cells; k_bl, alpha_stm
+  // and a growing weight norm give the map the authority to shift the
+  // approach by the 1-3 cm some positions need, and the modulation bound
+  // keeps the robot from falling over a large bl.
   return {
-      {"--phases", "32", [](Options& o) { o.learner.phases = 32; }},
-      {"--reflex-hip", "0.65", [](Options& o) { o.gait.reflex_hip = 0.65; }},
-      {"--reflex-knee", "0.8", [](Options& o) { o.gait.reflex_knee = 0.8; }},
-      {"--gap-strides", "8", [](Options& o) { o.trial.gap_strides = 8; }},
-      {"--threshold", "0.065", [](Options& o) { o.learner.threshold = 0.065; }},
-      {"--stride-gain", "2", [](Options& o) { o.learner.stride_gain = 2.0; }},
-      {"--alpha-stm", "5", [](Options& o) { o.learner.alpha_stm = 5.0; }},
-      {"--max-weight-norm", "8", [](Options& o) { o.learner.max_weight_norm = 8.0; }},
-      {"--max-modulation", "0.12", [](Options& o) { o.learner.max_stride_modulation = 0.12; }},
+      {"--phases", "32"},      {"--reflex-hip", "0.65"},      {"--reflex-knee", "0.8"},
+      {"--gap-strides", "8"},  {"--threshold", "0.065"},      {"--stride-gain", "2"},
+      {"--alpha-stm", "5"},    {"--max-weight-norm", "8"},    {"--max-modulation", "0.12"},
   };
 }
 

@@ -55,11 +55,12 @@ struct Outcome {
 };
 
 /// One setting a scenario chooses for itself unless the command line gives
-/// it: the option's flag, what it sets, and how to say so.
+/// it: the option's flag and its value as the command line would spell it
+/// (hurdle_quadruped hands it to the option's own parser, range checks
+/// included).
 struct ScenarioDefault {
-  std::string flag;                    ///< e.g. "--gap-strides"
-  std::string value;                   ///< the value as the command line would spell it
-  void (*apply)(Options&) = nullptr;   ///< sets it
+  std::string flag;   ///< e.g. "--gap-strides"
+  std::string value;  ///< e.g. "8"
 };
 
 /// The settings `scenario` uses in place of the general defaults (empty for
