@@ -3,8 +3,7 @@
 /// The weight layout every affine predictor shares, and its prediction.
 #pragma once
 
-#include <cstring>
-
+#include "hurdle/detail/lanes.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle::detail {
@@ -19,17 +18,15 @@ inline void affine_predict(const Matrix& weights, Index sensors, Index j, ConstV
   const Scalar* w = weights.data() + j * sensors * n;
   const Scalar* x = u.data();
   Index i = 0;
-#if defined(__GNUC__)
-  // Two cells at a time, one in each lane of GCC's and Clang's portable
-  // vector type (SSE2 on x86-64, NEON on AArch64): each lane adds its own
-  // cell's products in the same order as the scalar loop, so h is the same
-  // to the bit, and -O2 (whose vectoriser leaves these loops scalar) runs
-  // the same vector code as -O3.
-  using Lanes = Scalar __attribute__((vector_size(16)));
+#if HURDLE_HAVE_LANES
+  // Two cells at a time, one in each lane of detail::Double2: each lane
+  // adds its own cell's products in the same order as the scalar loop, so
+  // h is the same to the bit, and -O2 (whose vectoriser leaves these loops
+  // scalar) runs the same vector code as -O3.
   for (; i + 2 <= sensors; i += 2, w += 2 * n) {
-    Lanes sum = {0, 0};
+    Double2 sum = {0, 0};
     for (Index k = 0; k < n; ++k) {
-      const Lanes wk = {w[k], w[n + k]};
+      const Double2 wk = {w[k], w[n + k]};
       sum += wk * x[k];
     }
     h(i) = sum[0];
@@ -51,18 +48,10 @@ inline void affine_step(Matrix& weights, Index sensors, Index j, ConstVectorView
   for (Index i = 0; i < sensors; ++i, w += n) {
     const Scalar s = step(i);
     Index k = 0;
-#if defined(__GNUC__)
-    // Two inputs at a time in the portable vector type (see affine_predict):
+#if HURDLE_HAVE_LANES
+    // Two inputs at a time in detail::Double2 (see affine_predict):
     // element-wise, so the same results as the scalar loop, at -O2 too.
-    using Lanes = Scalar __attribute__((vector_size(16)));
-    for (; k + 2 <= n; k += 2) {
-      Lanes wk;
-      Lanes xk;
-      std::memcpy(&wk, w + k, sizeof wk);
-      std::memcpy(&xk, x + k, sizeof xk);
-      wk += s * xk;
-      std::memcpy(w + k, &wk, sizeof wk);
-    }
+    for (; k + 2 <= n; k += 2) store2(w + k, load2(w + k) + s * load2(x + k));
 #endif
     for (; k < n; ++k) w[k] += s * x[k];
   }

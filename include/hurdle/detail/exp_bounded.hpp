@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "hurdle/detail/bits.hpp"
+#include "hurdle/detail/lanes.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle::detail {
@@ -59,20 +60,13 @@ inline Value exp_bounded_impl(Value x) noexcept {
 inline Scalar exp_bounded(Scalar x) noexcept { return exp_bounded_impl<Scalar, std::uint64_t>(x); }
 
 /// exp_bounded of n values, y may be x. Under GCC and Clang two lanes at a
-/// time in their portable vector types (SSE2 on x86-64, NEON on AArch64),
-/// at -O2 as at -O3, with the same operations in the same order as the
+/// time in detail::Double2 (SSE2 on x86-64, NEON on AArch64), at -O2 as at
+/// -O3, with the same operations in the same order as the
 /// scalar form, so the results are identical.
 inline void exp_bounded(Index n, const Scalar* x, Scalar* y) noexcept {
   Index l = 0;
-#if defined(__GNUC__)
-  using Lanes = Scalar __attribute__((vector_size(16)));
-  using LaneBits = std::uint64_t __attribute__((vector_size(16)));
-  for (; l + 2 <= n; l += 2) {
-    Lanes v;
-    std::memcpy(&v, x + l, sizeof v);
-    v = exp_bounded_impl<Lanes, LaneBits>(v);
-    std::memcpy(y + l, &v, sizeof v);
-  }
+#if HURDLE_HAVE_LANES
+  for (; l + 2 <= n; l += 2) store2(y + l, exp_bounded_impl<Double2, Bits2>(load2(x + l)));
 #endif
   for (; l < n; ++l) y[l] = exp_bounded(x[l]);
 }

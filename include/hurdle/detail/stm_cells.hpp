@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "hurdle/detail/exp_bounded.hpp"
+#include "hurdle/detail/lanes.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle::detail {
@@ -102,10 +103,8 @@ inline void stm_cells_step(const StmCellStep& c, Index n, const Scalar* o, Scala
   a = held + (a - held) * c.act_decay;
   e = -(c.k * (a - m)).max(-kStmSaturatedKd).min(kStmSaturatedKd);
   Index l = 0;
-#if defined(__GNUC__)
-  using Lanes = Scalar __attribute__((vector_size(16)));
-  using LaneBits = std::uint64_t __attribute__((vector_size(16)));
-  for (; l + 2 <= n; l += 2) stm_lanes_step<Lanes, LaneBits>(c, act + l, stm + l, scratch + l);
+#if HURDLE_HAVE_LANES
+  for (; l + 2 <= n; l += 2) stm_lanes_step<Double2, Bits2>(c, act + l, stm + l, scratch + l);
 #endif
   for (; l < n; ++l) stm_lanes_step<Scalar, std::uint64_t>(c, act + l, stm + l, scratch + l);
   a = (a.abs() < c.floor).select(0, a);
