@@ -330,3 +330,57 @@ TEST_CASE("add and reset never allocate", "[raw]") {
   CHECK(published == 400 - 1 - 2);
   CHECK(d.rejected_samples() == 5);
 }
+
+TEST_CASE("a published record equals the Eigen expressions of its formula to the bit", "[raw]") {
+  // publish() and the running maximum are plain loops: the same operations
+  // per element as (sum / ticks - offset) .* inv_scale and
+  // (sum / ticks) ./ max clamped to [0, 1], and max = max(max, y).
+  const GridShape shape{5, 4, 3};
+  StrideDivider::Params p;
+  p.feature_offset = vec({0.1, -0.2, 0.3});
+  p.feature_scale = vec({2.0, 0.7, 3.0});
+  StrideDivider raw(shape, p);
+  Vector feature_sum = Vector::Zero(3), range_sum = Vector::Zero(5), range_max = Vector::Constant(5, 1e-9);
+  int ticks = 0;
+  hurdle::Index bin = -1;
+  bool whole = false;
+  int published = 0;
+  for (int t = 0; t < 400; ++t) {
+    const Scalar phase = std::fmod(0.0137 * t, 1.0);
+    Vector f(3), y(5);
+    for (hurdle::Index k = 0; k < 3; ++k) f(k) = std::sin(0.37 * t + static_cast<Scalar>(k));
+    for (hurdle::Index i = 0; i < 5; ++i) {
+      y(i) = 1.0 + std::cos(0.11 * t * static_cast<Scalar>(i + 1)) * (i == 4 ? 2.0 : 0.5);
+    }
+    range_max = range_max.cwiseMax(y);
+    const auto b = static_cast<hurdle::Index>(phase * 4.0);
+    const bool done = raw.add(phase, f, y);
+    if (bin >= 0 && b == (bin + 1) % 4) {
+      if (whole && ticks > 0) {
+        REQUIRE(done);
+        const Scalar inv = 1.0 / static_cast<Scalar>(ticks);
+        const Vector x = (feature_sum * inv - p.feature_offset).cwiseProduct(p.feature_scale.cwiseInverse());
+        const Vector r = (range_sum * inv).cwiseQuotient(range_max).cwiseMax(0.0).cwiseMin(1.0);
+        for (hurdle::Index k = 0; k < 3; ++k) REQUIRE(raw.features()(k) == x(k));
+        for (hurdle::Index k = 0; k < 3; ++k) REQUIRE(raw.inputs()(k + 1) == x(k));
+        for (hurdle::Index i = 0; i < 5; ++i) REQUIRE(raw.ranges()(i) == r(i));
+        ++published;
+      }
+      whole = true;
+      ticks = 0;
+      feature_sum.setZero();
+      range_sum.setZero();
+    } else if (b != bin) {
+      whole = false;
+      ticks = 0;
+      feature_sum.setZero();
+      range_sum.setZero();
+    }
+    bin = b;
+    feature_sum += f;
+    range_sum += y;
+    ++ticks;
+    for (hurdle::Index i = 0; i < 5; ++i) REQUIRE(raw.range_max()(i) == range_max(i));
+  }
+  CHECK(published > 10);
+}

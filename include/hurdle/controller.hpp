@@ -10,6 +10,7 @@
 #include "hurdle/cpg/concept.hpp"
 #include "hurdle/cpg/hopf_cpg.hpp"
 #include "hurdle/cpg/reflex.hpp"
+#include "hurdle/detail/finite.hpp"
 #include "hurdle/detection.hpp"
 #include "hurdle/learn/concept.hpp"
 #include "hurdle/learn/stm_map.hpp"
@@ -169,7 +170,8 @@ class Controller {
     }
     ++ticks_;
 
-    const bool accepted = features.allFinite() && ranges.allFinite();
+    const bool accepted = detail::all_finite(features.data(), features.size()) &&
+                          detail::all_finite(ranges.data(), ranges.size());
     if (!accepted) {
       ++rejected_samples_;
       result.status = TickStatus::rejected_sample;
@@ -185,7 +187,7 @@ class Controller {
       const Index j = raw_.completed_phase();
       if (detection_.update(j, raw_.inputs(), raw_.ranges()) == DetectionStatus::ok) {
         const auto o = detection_.phase_detections(j);
-        magnitudes_ = o.cwiseAbs();
+        for (Index i = 0; i < o.size(); ++i) magnitudes_(i) = std::abs(o(i));
         (void)map_.set_novelty(j, magnitudes_);
         if (params_.reflex_trigger != ReflexTrigger::distance) arm_from_detections(o);
         result.phase_completed = true;
@@ -298,9 +300,16 @@ class Controller {
     return p;
   }
 
+  /// Every range in [min_range, max_range] and every |feature| <= max_feature.
+  /// One pass each with the tests and-ed, not Eigen's three reductions: this
+  /// runs on every tick and its result is almost always true.
   bool within_limits(const ConstVectorView& features, const ConstVectorView& ranges) const noexcept {
-    return (ranges.array() >= params_.min_range).all() && (ranges.array() <= params_.max_range).all() &&
-           (features.array().abs() <= params_.max_feature).all();
+    bool ok = true;
+    const Scalar* r = ranges.data();
+    for (Index i = 0; i < ranges.size(); ++i) ok &= (r[i] >= params_.min_range) & (r[i] <= params_.max_range);
+    const Scalar* f = features.data();
+    for (Index k = 0; k < features.size(); ++k) ok &= std::abs(f[k]) <= params_.max_feature;
+    return ok;
   }
 
   template <class Segment>

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "hurdle/detail/finite.hpp"
 #include "hurdle/detail/lanes.hpp"
 #include "hurdle/novelty/concept.hpp"
 #include "hurdle/predict/concept.hpp"
@@ -138,14 +139,9 @@ class DetectionStage {
   }
 
  private:
-  /// allFinite() as a plain loop: Eigen's is not inlined for a Ref here, and
-  /// the vectors are 5-11 long.
-  static bool all_finite(ConstVectorView v) noexcept {
-    for (Index k = 0; k < v.size(); ++k) {
-      if (!std::isfinite(v(k))) return false;
-    }
-    return true;
-  }
+  /// allFinite() without a branch per value (detail/finite.hpp): Eigen's is
+  /// not inlined for a Ref here, and the vectors are 5-11 long.
+  static bool all_finite(ConstVectorView v) noexcept { return detail::all_finite(v.data(), v.size()); }
 
   /// d = y - h over n cells.
   static void subtract(Index n, const Scalar* y, const Scalar* h, Scalar* d) noexcept {
@@ -155,7 +151,7 @@ class DetectionStage {
     // results, vector code at -O2 too.
     for (; i + 2 <= n; i += 2) detail::store2(d + i, detail::load2(y + i) - detail::load2(h + i));
 #endif
-    for (; i < n; ++i) d[i] = y[i] - h[i];
+    detail::for_leftover(i, n, [&](Index k) { d[k] = y[k] - h[k]; });
   }
 
   /// o = g d where |g d| > th (and g d < 0 under Polarity::nearer) once the
@@ -177,11 +173,11 @@ class DetectionStage {
       detail::store2(o + i, detail::keep2(keep, scaled));
     }
 #endif
-    for (; i < n; ++i) {
-      const Scalar scaled = g[i] * d[i];
+    detail::for_leftover(i, n, [&](Index k) {
+      const Scalar scaled = g[k] * d[k];
       const bool signed_ok = both || scaled < 0.0;
-      o[i] = warm && signed_ok && std::abs(scaled) > th ? scaled : 0.0;
-    }
+      o[k] = warm && signed_ok && std::abs(scaled) > th ? scaled : 0.0;
+    });
   }
 
   template <class Self, class Visitor>

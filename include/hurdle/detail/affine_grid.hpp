@@ -33,11 +33,22 @@ inline void affine_predict(const Matrix& weights, Index sensors, Index j, ConstV
     h(i + 1) = sum[1];
   }
 #endif
-  for (; i < sensors; ++i, w += n) {
+  for_leftover(i, sensors, [&](Index c) {
+    const Scalar* wc = weights.data() + (j * sensors + c) * n;
     Scalar sum = 0;
-    for (Index k = 0; k < n; ++k) sum += w[k] * x[k];
-    h(i) = sum;
-  }
+    for (Index k = 0; k < n; ++k) sum += wc[k] * x[k];
+    h(c) = sum;
+  });
+}
+
+/// step = mu .* d over a phase's n cells (the learning step's scale per
+/// cell): element-wise, two at a time, so the scalar products.
+inline void rate_times_error(Index n, const Scalar* mu, const Scalar* d, Scalar* step) noexcept {
+  Index i = 0;
+#if HURDLE_HAVE_LANES
+  for (; i + 2 <= n; i += 2) store2(step + i, load2(mu + i) * load2(d + i));
+#endif
+  for_leftover(i, n, [&](Index c) { step[c] = mu[c] * d[c]; });
 }
 
 /// W_j += u step^T for phase j's block of the weights: one axpy per cell.
@@ -45,16 +56,38 @@ inline void affine_step(Matrix& weights, Index sensors, Index j, ConstVectorView
   const Index n = weights.rows();
   Scalar* w = weights.data() + j * sensors * n;
   const Scalar* x = u.data();
-  for (Index i = 0; i < sensors; ++i, w += n) {
-    const Scalar s = step(i);
+  const Scalar* s = step.data();
+  Index i = 0;
+#if HURDLE_HAVE_LANES
+  // Two inputs at a time in detail::Double2 (see affine_predict), and two
+  // cells per pass over the inputs: half as many short loops (their exits
+  // are what a cold branch predictor misses). Element-wise, so the same
+  // results as the scalar loop, at -O2 too.
+  for (; i + 2 <= sensors; i += 2, w += 2 * n) {
+    const Scalar s0 = s[i];
+    const Scalar s1 = s[i + 1];
+    Scalar* w1 = w + n;
+    Index k = 0;
+    for (; k + 2 <= n; k += 2) {
+      const Double2 xk = load2(x + k);
+      store2(w + k, load2(w + k) + s0 * xk);
+      store2(w1 + k, load2(w1 + k) + s1 * xk);
+    }
+    for_leftover(k, n, [&](Index e) {
+      w[e] += s0 * x[e];
+      w1[e] += s1 * x[e];
+    });
+  }
+#endif
+  for_leftover(i, sensors, [&](Index c) {
+    Scalar* wc = weights.data() + (j * sensors + c) * n;
+    const Scalar sc = s[c];
     Index k = 0;
 #if HURDLE_HAVE_LANES
-    // Two inputs at a time in detail::Double2 (see affine_predict):
-    // element-wise, so the same results as the scalar loop, at -O2 too.
-    for (; k + 2 <= n; k += 2) store2(w + k, load2(w + k) + s * load2(x + k));
+    for (; k + 2 <= n; k += 2) store2(wc + k, load2(wc + k) + sc * load2(x + k));
 #endif
-    for (; k < n; ++k) w[k] += s * x[k];
-  }
+    for_leftover(k, n, [&](Index e) { wc[e] += sc * x[e]; });
+  });
 }
 
 }  // namespace hurdle::detail

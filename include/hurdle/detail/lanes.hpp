@@ -96,3 +96,20 @@ inline Double2 abs2(Double2 v) noexcept {
 
 }  // namespace hurdle::detail
 #endif
+
+namespace hurdle::detail {
+
+/// f(k) for the values a two-lane loop left, k = i..n-1: at most one with
+/// lanes, so an `if` and not a loop (GCC's -O3 vectorises a leftover loop
+/// it cannot prove runs at most once: code that never pays, in a per-phase
+/// update whose code is cold once in ~60 ticks); every value without lanes.
+template <class F>
+inline void for_leftover(Index i, Index n, F&& f) noexcept {
+#if HURDLE_HAVE_LANES
+  if (i < n) f(i);
+#else
+  for (; i < n; ++i) f(i);
+#endif
+}
+
+}  // namespace hurdle::detail

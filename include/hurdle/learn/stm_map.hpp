@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "hurdle/detail/bits.hpp"
+#include "hurdle/detail/finite.hpp"
 #include "hurdle/detail/stm_cells.hpp"
 #include "hurdle/learn/concept.hpp"
 #include "hurdle/types.hpp"
@@ -137,8 +138,13 @@ class StmMap {
   /// @return false, holding nothing, if j is outside [0, n_p), o is not of
   ///         size n_s or o has a non-finite value.
   [[nodiscard]] bool set_novelty(Index j, ConstVectorView o) noexcept {
-    if (j < 0 || j >= shape_.phases || o.size() != shape_.sensors || !o.allFinite()) return false;
-    held_.segment(j * shape_.sensors, shape_.sensors) = o.cwiseAbs();
+    // Plain loops: Eigen's allFinite() and cwiseAbs() on a Ref are not
+    // inlined at -O2, and this runs once per phase with cold code.
+    if (j < 0 || j >= shape_.phases || o.size() != shape_.sensors || !detail::all_finite(o.data(), o.size()))
+      return false;
+    Scalar* held = held_.data() + j * shape_.sensors;
+    const Scalar* v = o.data();
+    for (Index i = 0; i < shape_.sensors; ++i) held[i] = std::abs(v[i]);
     return true;
   }
 

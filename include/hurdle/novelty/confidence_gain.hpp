@@ -38,7 +38,8 @@ class ConfidenceGain {
       detail::store2(g + i, detail::bounded_gain2(detail::load2(g + i), detail::load2(b + i) - 0.5, params_.bounds));
     }
 #endif
-    for (; i < shape_.sensors; ++i) g[i] = detail::bounded_gain(g[i], b[i] - 0.5, params_.bounds);
+    detail::for_leftover(i, shape_.sensors,
+                         [&](Index k) { g[k] = detail::bounded_gain(g[k], b[k] - 0.5, params_.bounds); });
   }
 
   const Vector& gains() const noexcept { return gains_; }

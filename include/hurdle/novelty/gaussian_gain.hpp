@@ -51,10 +51,11 @@ class GaussianGain {
     // per lane, so both give identical results at -O2 and -O3. F of up to
     // kChunk cells first, then their gains: fused into one loop the same
     // code ran 2x slower here (g++ 12, Zen 5: the gain's load and store
-    // between the table loads of consecutive cells).
+    // between the table loads of consecutive cells). 16 cells a chunk, so
+    // both robots' phases (5 and 10 cells) take one pass of each loop.
     using detail::Double2;
     const Double2 lowest = {kExponentFloor, kExponentFloor};
-    constexpr Index kChunk = 8;
+    constexpr Index kChunk = 16;
     alignas(16) Scalar f[kChunk];
     while (i + 2 <= shape_.sensors) {
       const Index pairs_end = std::min(shape_.sensors - i, kChunk) / 2 * 2;
@@ -69,10 +70,10 @@ class GaussianGain {
       i += pairs_end;
     }
 #endif
-    for (; i < shape_.sensors; ++i) {
-      const Scalar dm = err[i] - params_.mean;
-      g[i] = detail::bounded_gain(g[i], factor_from_exponent(-(dm * dm) * inv), params_.bounds);
-    }
+    detail::for_leftover(i, shape_.sensors, [&](Index k) {
+      const Scalar dm = err[k] - params_.mean;
+      g[k] = detail::bounded_gain(g[k], factor_from_exponent(-(dm * dm) * inv), params_.bounds);
+    });
   }
 
   const Vector& gains() const noexcept { return gains_; }

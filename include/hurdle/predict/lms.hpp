@@ -76,7 +76,7 @@ class Lms {
 
   /// One LMS iteration for phase j's cells: W_j += u (mu .* d)^T (Eq. 3.10).
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
-    for (Index i = 0; i < shape_.sensors; ++i) step_(i) = mu(i) * d(i);
+    detail::rate_times_error(shape_.sensors, mu.data(), d.data(), step_.data());
     detail::affine_step(weights_, shape_.sensors, j, u, step_);
   }
 

@@ -82,7 +82,7 @@ class Newton {
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     const Index n = shape_.inputs();
     detail::symmetric_product(inverse_hessians_.middleCols(j * n, n), u, gain_);
-    for (Index i = 0; i < shape_.sensors; ++i) step_(i) = mu(i) * d(i);
+    detail::rate_times_error(shape_.sensors, mu.data(), d.data(), step_.data());
     detail::affine_step(weights_, shape_.sensors, j, gain_, step_);
   }
 

@@ -92,6 +92,8 @@ class ConfidenceRate {
     recent_errors_ = Matrix::Zero(params.window, shape.cells());
     mean_error_ = Vector::Zero(shape.cells());
     iterations_ = Vector::Zero(shape.phases);
+    experience_ = Vector(kExperienceTable);
+    for (Index n = 0; n < kExperienceTable; ++n) experience_(n) = experience(static_cast<Scalar>(n));
   }
 
   void update(Index j, ConstVectorView d, Scalar eta, VectorView mu) noexcept {
@@ -103,11 +105,11 @@ class ConfidenceRate {
     const Index slot = n % window;
     const Index filled = std::min(n + 1, window);
     iterations_(j) += 1.0;
-    const Scalar eps = experience(iterations_(j));
+    const Scalar eps = experience_at(iterations_(j));
     const Scalar refill = params_.alpha2 * eps;
     Scalar* beta = confidence_.data() + j * ns;
     Scalar* e = mean_error_.data() + j * ns;
-    Scalar* ring = recent_errors_.data() + j * ns * window;
+    Scalar* const rings = recent_errors_.data() + j * ns * window;
     Scalar* m = mu.data();
     const Scalar* err = d.data();
     const Scalar a1 = params_.alpha1;
@@ -122,6 +124,7 @@ class ConfidenceRate {
     using detail::Double2;
     const Double2 one = {1.0, 1.0};
     const auto count = static_cast<Scalar>(filled);
+    Scalar* ring = rings;
     for (; i + 2 <= ns; i += 2, ring += 2 * window) {
       const Double2 b = detail::load2(beta + i);
       detail::store2(m + i, eta * (1.0 - b));
@@ -139,16 +142,17 @@ class ConfidenceRate {
       detail::store2(beta + i, a1 * keep * keep * b + refill);
     }
 #endif
-    for (; i < ns; ++i, ring += window) {
-      m[i] = eta * (1.0 - beta[i]);
-      ring[slot] = std::abs(err[i]);
+    detail::for_leftover(i, ns, [&](Index c) {
+      Scalar* cell_ring = rings + c * window;
+      m[c] = eta * (1.0 - beta[c]);
+      cell_ring[slot] = std::abs(err[c]);
       Scalar sum = 0;
-      for (Index r = 0; r < filled; ++r) sum += ring[r];
+      for (Index r = 0; r < filled; ++r) sum += cell_ring[r];
       const Scalar mean = sum / static_cast<Scalar>(filled);
-      e[i] = mean < 1.0 ? mean : 1.0;
-      const Scalar keep = 1.0 - e[i];
-      beta[i] = a1 * keep * keep * beta[i] + refill;
-    }
+      e[c] = mean < 1.0 ? mean : 1.0;
+      const Scalar keep = 1.0 - e[c];
+      beta[c] = a1 * keep * keep * beta[c] + refill;
+    });
   }
 
   /// beta per cell, in [0, 1].
@@ -176,6 +180,19 @@ class ConfidenceRate {
   }
 
  private:
+  /// experience(n) is tabled for the counts below this (it is 1 from 400 on).
+  static constexpr Index kExperienceTable = 400;
+
+  /// experience(n) from the table filled by the constructor with the same
+  /// function: two libm exps (cold, once per phase) become one load.
+  Scalar experience_at(Scalar n) const noexcept {
+    if (n >= 0.0 && n < static_cast<Scalar>(kExperienceTable)) {
+      const auto k = static_cast<Index>(n);
+      if (static_cast<Scalar>(k) == n) return experience_(k);
+    }
+    return experience(n);
+  }
+
   template <class Self, class Visitor>
   static void visit_members(Self& self, Visitor& visit) {
     visit("rate.confidence", self.confidence_);
@@ -190,6 +207,7 @@ class ConfidenceRate {
   Matrix recent_errors_;  // N x cells ring of |d|, row = iteration mod N
   Vector mean_error_;     // e per cell
   Vector iterations_;     // n per phase (a count, kept as Scalar)
+  Vector experience_;     // experience(n) for n in [0, kExperienceTable)
 };
 
 static_assert(is_rate_schedule_v<ConstantRate>, "ConstantRate must model hurdle::RateSchedule");

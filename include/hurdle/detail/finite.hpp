@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: MIT
+/// @file
+/// Finiteness of a short vector with one branch instead of one per value.
+#pragma once
+
+#include "hurdle/detail/lanes.hpp"
+#include "hurdle/types.hpp"
+
+namespace hurdle::detail {
+
+/// True if all n values at v are finite. x - x is +0 for a finite x and NaN
+/// for an infinity or a NaN, so the sum of the differences is 0 exactly when
+/// every value is finite: one test at the end instead of a branch per value,
+/// which matters for the 5-11 values checked on every tick and phase (the
+/// branches of a loop run once in ~60 ticks are mispredicted).
+inline bool all_finite(const Scalar* v, Index n) noexcept {
+  Scalar sum = 0;
+  Index i = 0;
+#if HURDLE_HAVE_LANES
+  Double2 lanes = {0.0, 0.0};
+  for (; i + 2 <= n; i += 2) {
+    const Double2 x = load2(v + i);
+    lanes += x - x;
+  }
+  sum = lanes[0] + lanes[1];
+#endif
+  for_leftover(i, n, [&](Index k) { sum += v[k] - v[k]; });
+  return sum == 0;
+}
+
+}  // namespace hurdle::detail
