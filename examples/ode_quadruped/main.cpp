@@ -44,6 +44,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--alpha-stm", o.learner.alpha_stm, "alpha_stm of Eq. 3.28, the size of one learning step")
       ->capture_default_str();
+  app.add_option("--stm-c", o.learner.stm_c,
+                 "c of Eq. 3.28: a weight's step is proportional to |w| + c, so a larger c lets new cells catch up "
+                 "with established ones")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--max-weight-norm", o.learner.max_weight_norm,
                  "cap on each phase's weight norm ||w_j||; 1 is the dissertation's unit norm, more lets repeated "
                  "signals grow the response")

@@ -290,6 +290,7 @@ nlohmann::json settings_json(const Options& o) {
           {"threshold", o.learner.threshold},
           {"stride_gain", o.learner.stride_gain},
           {"alpha_stm", o.learner.alpha_stm},
+          {"stm_c", o.learner.stm_c},
           {"max_weight_norm", o.learner.max_weight_norm},
           {"max_stride_modulation", finite_or_null(o.learner.max_stride_modulation)},
           {"tau_bl", o.learner.tau_bl},
@@ -519,9 +520,13 @@ std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario) {
   // instead of 2.3, so their patterns share fewer cells; k_bl, alpha_stm
   // and a growing weight norm give the map the authority to shift the
   // approach by the 1-3 cm some positions need, and the modulation bound
-  // keeps the robot from falling over a large bl.
+  // keeps the robot from falling over a large bl. Holding the reflex's hip
+  // boost 0.25 s instead of 0.15 s moves the clean window's far edge from
+  // 6.6 to 8.2 cm (reflex-sweep, no learning), leaving less of the stride
+  // for the map to fix: seeds 1-10 learned 4 times instead of once.
   return {
       {"--phases", "32"},      {"--reflex-hip", "0.65"},      {"--reflex-knee", "0.8"},
+      {"--reflex-hip-hold", "0.25"},
       {"--gap-strides", "8"},  {"--threshold", "0.065"},      {"--stride-gain", "2"},
       {"--alpha-stm", "5"},    {"--max-weight-norm", "8"},    {"--max-modulation", "0.12"},
   };

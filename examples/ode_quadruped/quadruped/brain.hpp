@@ -33,6 +33,7 @@ struct LearnerSettings {
   bool nearer_only = true;        ///< only nearer-than-expected errors are detections
   double reflex_cooldown = 2.0;   ///< s
   double alpha_stm = 5.0;         ///< alpha_stm of (3.28)
+  double stm_c = 0.1;             ///< c of (3.28): the step a zero weight takes (the library's default)
   double max_weight_norm = 1.0;   ///< cap on ||w_j|| (1: the dissertation's unit norm)
   double tau_bl = 0.2;            ///< tau_bl of (3.30), s (the library's default)
   double stm_time_scale = 1.0;    ///< T_s of (3.26), s (the library's default)
@@ -61,6 +62,7 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.reflex_trigger = hurdle::ReflexTrigger::distance;
   p.stride_gain = ls.stride_gain;
   p.map.alpha_stm = ls.alpha_stm;
+  p.map.c = ls.stm_c;
   p.map.max_weight_norm = ls.max_weight_norm;
   p.map.tau_bl = ls.tau_bl;
   p.map.stm_time_scale = ls.stm_time_scale;
