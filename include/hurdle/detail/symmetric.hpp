@@ -6,10 +6,8 @@
 #include <Eigen/Core>
 
 #include <cmath>
-#include <cstdint>
 #include <utility>
 
-#include "hurdle/detail/lanes.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle::detail {
@@ -24,98 +22,14 @@ auto upper(Block&& p) {
   return p.template selfadjointView<Eigen::Upper>();
 }
 
-/// 1 where symmetric_product runs symmetric_product_sse2: Eigen 3.4 with
-/// SSE2 packets of 2 doubles and no FMA (the x86-64 baseline), the
-/// configuration whose kernel it reproduces; elsewhere Eigen's own kernel.
-#if HURDLE_HAVE_LANES && defined(EIGEN_VECTORIZE_SSE2) && !defined(EIGEN_VECTORIZE_AVX) && \
-    !defined(EIGEN_VECTORIZE_FMA) && !defined(__FMA__) && EIGEN_WORLD_VERSION == 3 && EIGEN_MAJOR_VERSION == 4
-#define HURDLE_SYMMETRIC_SSE2 1
-#else
-#define HURDLE_SYMMETRIC_SSE2 0
-#endif
-
-#if HURDLE_SYMMETRIC_SSE2
-/// y = A x for the symmetric n x n A in the upper triangle of the
-/// column-major a (leading dimension ld): Eigen 3.4's selfadjoint
-/// matrix-vector kernel (SelfadjointMatrixVector.h, upper, column-major,
-/// alpha = 1, y zeroed first as Eigen's product does) with its operations
-/// in its order, so the results are the same to the bit: first the columns
-/// past the first 8 or 9 in pairs, with 2-double packets over the 16-byte
-/// aligned part of y, then the first 8 or 9 one at a time; a * b + c as a
-/// product and a sum (no FMA). Why: Eigen's kernel is a call that is never inlined, with its
-/// wrapper's size and alignment set-up, taken twice per Newton update for
-/// 9-11 inputs; inline, the same arithmetic costs less, and -O2 and -O3
-/// run the same code. tests/test_predict.cpp compares it with Eigen's
-/// product with ==.
-inline void symmetric_product_sse2(Index n, const Scalar* a, Index ld, const Scalar* x, Scalar* y) noexcept {
-  for (Index i = 0; i < n; ++i) y[i] = 0.0;
-  const Index paired = (n > 8 ? n - 8 : 0) & ~Index{1};
-  const Index bound = n - paired;
-  for (Index j = bound; j < n; j += 2) {
-    const Scalar* a0 = a + j * ld;
-    const Scalar* a1 = a + (j + 1) * ld;
-    const Scalar t0 = x[j];
-    const Scalar t1 = x[j + 1];
-    Scalar t2 = 0.0;
-    Scalar t3 = 0.0;
-    Double2 p2 = {0.0, 0.0};
-    Double2 p3 = {0.0, 0.0};
-    // Eigen's first_default_aligned(y, j): the first index of y on a 16-byte
-    // boundary (none if y is not even 8-byte aligned).
-    const auto address = reinterpret_cast<std::uintptr_t>(y);
-    Index aligned_start = address % sizeof(Scalar) != 0 ? j : static_cast<Index>((address / sizeof(Scalar)) & 1);
-    if (aligned_start > j) aligned_start = j;
-    const Index aligned_end = aligned_start + (j - aligned_start) / 2 * 2;
-    y[j] += a0[j] * t0;
-    y[j + 1] += a1[j + 1] * t1;
-    y[j] += a1[j] * t1;
-    t3 += a1[j] * x[j];
-    const auto pair_scalar = [&](Index i) {
-      y[i] += a0[i] * t0 + a1[i] * t1;
-      t2 += a0[i] * x[i];
-      t3 += a1[i] * x[i];
-    };
-    for (Index i = 0; i < aligned_start; ++i) pair_scalar(i);
-    const Double2 v0 = {t0, t0};
-    const Double2 v1 = {t1, t1};
-    for (Index i = aligned_start; i < aligned_end; i += 2) {
-      const Double2 a0i = load2(a0 + i);
-      const Double2 a1i = load2(a1 + i);
-      const Double2 xi = load2(x + i);
-      store2(y + i, a0i * v0 + (a1i * v1 + load2(y + i)));
-      p2 = a0i * xi + p2;
-      p3 = a1i * xi + p3;
-    }
-    for (Index i = aligned_end; i < j; ++i) pair_scalar(i);
-    y[j] += t2 + (p2[0] + p2[1]);
-    y[j + 1] += t3 + (p3[0] + p3[1]);
-  }
-  for (Index j = 0; j < bound; ++j) {
-    const Scalar* a0 = a + j * ld;
-    const Scalar t1 = x[j];
-    Scalar t2 = 0.0;
-    y[j] += a0[j] * t1;
-    for (Index i = 0; i < j; ++i) {
-      y[i] += a0[i] * t1;
-      t2 += a0[i] * x[i];
-    }
-    y[j] += t2;
-  }
-}
-#endif
-
-/// g = P u for the symmetric P stored in the upper triangle of the block p,
-/// in the summation order of Eigen's selfadjoint kernel: the Newton step at
-/// forgetting 0.5 amplifies a reordering's last-bit differences to ~5e-12
-/// in h within 300 strides (a different hand loop was tried), against
-/// 7e-15 for the naive per-cell baseline that uses the same kernel.
+/// g = P u for the symmetric P stored in the upper triangle of the block p.
+/// Eigen's selfadjoint kernel, kept for its summation order: the Newton
+/// step at forgetting 0.5 amplifies a reordering's last-bit differences to
+/// ~5e-12 in h within 300 strides (a hand loop was tried), against 7e-15
+/// for the naive per-cell baseline that uses the same kernel.
 template <class Block>
 void symmetric_product(const Block& p, ConstVectorView u, VectorView g) noexcept {
-#if HURDLE_SYMMETRIC_SSE2
-  symmetric_product_sse2(p.rows(), p.data(), p.outerStride(), u.data(), g.data());
-#else
   g.noalias() = upper(p) * u;
-#endif
 }
 
 /// P <- (P + alpha v v^T) * scale on the upper triangle of the block p.
