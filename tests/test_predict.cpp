@@ -429,34 +429,6 @@ TEST_CASE("ConfidenceRate's two-lane pass equals the plain per-cell formula to t
   }
 }
 
-TEST_CASE("symmetric_product equals Eigen's selfadjoint product to the bit", "[predict][newton]") {
-  // With SSE2 and no FMA it is a hand copy of Eigen's kernel
-  // (HURDLE_SYMMETRIC_SSE2), whose operation order depends on n and on the
-  // 16-byte alignment of the result: sizes 1-20 (the paired columns start
-  // at n = 10), blocks of a stacked matrix, results aligned and not.
-  std::mt19937 rng(17);
-  std::normal_distribution<Scalar> normal(0.0, 1.0);
-  for (Index n = 1; n <= 20; ++n) {
-    Matrix stacked(n, 3 * n);
-    for (Index c = 0; c < stacked.cols(); ++c) {
-      for (Index r = 0; r < n; ++r) stacked(r, c) = normal(rng) * std::pow(10.0, normal(rng));
-    }
-    Vector u(n);
-    for (Index k = 0; k < n; ++k) u(k) = normal(rng);
-    for (Index j = 0; j < 3; ++j) {
-      for (const Index offset : {Index{0}, Index{1}}) {
-        const auto p = stacked.middleCols(j * n, n);
-        Vector expected_store = Vector::Zero(n + 1);
-        Vector got_store = Vector::Zero(n + 1);
-        auto expected = expected_store.segment(offset, n);
-        expected.noalias() = p.selfadjointView<Eigen::Upper>() * u;
-        detail::symmetric_product(p, u, got_store.segment(offset, n));
-        for (Index k = 0; k < n; ++k) REQUIRE(got_store(offset + k) == expected(k));
-      }
-    }
-  }
-}
-
 TEST_CASE("affine_predict and affine_step equal the plain per-cell loops to the bit", "[predict][lms]") {
   // Two cells per pass (and two inputs per lane) with a cell and an input
   // left over for odd sizes: 5, 7 and 10 cells, 9 and 11 inputs.

@@ -521,11 +521,13 @@ std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario) {
   // and a growing weight norm give the map the authority to shift the
   // approach by the 1-3 cm some positions need, and the modulation bound
   // keeps the robot from falling over a large bl. Holding the reflex's hip
-  // boost 0.25 s instead of 0.15 s moves the clean window's far edge from
-  // 6.6 to 8.2 cm (reflex-sweep, no learning), leaving less of the stride
-  // for the map to fix: seeds 1-10 learned 4 times instead of once.
+  // boost 0.25 s instead of 0.15 s, with 0.85 rad of it instead of 0.65,
+  // widens the clean window (reflex-sweep, no learning) from 2.8-6.6 to
+  // 2.5-8.6 cm of the 2.1-8.9 cm the lift-off can fall in: over seeds 1-10
+  // at most 2 late signals, all from the position just past the arming
+  // boundary, against up to 15 from both sides of it.
   return {
-      {"--phases", "32"},      {"--reflex-hip", "0.65"},      {"--reflex-knee", "0.8"},
+      {"--phases", "32"},      {"--reflex-hip", "0.85"},      {"--reflex-knee", "0.8"},
       {"--reflex-hip-hold", "0.25"},
       {"--gap-strides", "8"},  {"--threshold", "0.065"},      {"--stride-gain", "2"},
       {"--alpha-stm", "5"},    {"--max-weight-norm", "8"},    {"--max-modulation", "0.12"},
