@@ -525,12 +525,14 @@ std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario) {
   // widens the clean window (reflex-sweep, no learning) from 2.8-6.6 to
   // 2.5-8.6 cm of the 2.1-8.9 cm the lift-off can fall in: over seeds 1-10
   // at most 2 late signals, all from the position just past the arming
-  // boundary, against up to 15 from both sides of it.
+  // boundary, against up to 15 from both sides of it. With one kind of
+  // failure left, a larger alpha_stm (8) finishes that position's
+  // shortening sooner: learned for 7 of seeds 1-10 (3 with 5).
   return {
       {"--phases", "32"},      {"--reflex-hip", "0.85"},      {"--reflex-knee", "0.8"},
       {"--reflex-hip-hold", "0.25"},
       {"--gap-strides", "8"},  {"--threshold", "0.065"},      {"--stride-gain", "2"},
-      {"--alpha-stm", "5"},    {"--max-weight-norm", "8"},    {"--max-modulation", "0.12"},
+      {"--alpha-stm", "8"},    {"--max-weight-norm", "8"},    {"--max-modulation", "0.12"},
   };
 }
 
