@@ -47,7 +47,7 @@ def ns(b):
 STAT = statistics.median
 
 
-def med(runs, name, key=None):
+def summary(runs, name, key=None):
     rs = runs.get(name)
     if not rs:
         return None
@@ -68,10 +68,10 @@ def worst(runs, name, key):
 def peaks(runs):
     out = {}
     for probe in ("machine_peak_avx512_fma", "machine_peak_avx2_fma", "machine_peak_sse2"):
-        v = med(runs, probe, "FLOPS")
+        v = summary(runs, probe, "FLOPS")
         if v:
             out[probe.replace("machine_peak_", "")] = v
-    clock = med(runs, "machine_clock", "Hz")
+    clock = summary(runs, "machine_clock", "Hz")
     return out, clock
 
 
@@ -89,9 +89,9 @@ def phase_table(runs, peak):
     for n in names:
         parts = n.split("/")
         combo, size = "/".join(parts[2:5]), parts[5]
-        h = med(runs, n)
-        b = med(runs, n.replace("/hurdle/", "/naive/"))
-        flops = med(runs, n, "flops")
+        h = summary(runs, n)
+        b = summary(runs, n.replace("/hurdle/", "/naive/"))
+        flops = summary(runs, n, "flops")
         gf = flops / h if h else None  # flop per ns = GFLOP/s
         p512 = peak.get("avx512_fma")
         psse = peak.get("sse2")
@@ -109,7 +109,7 @@ def newton_vs_lms(runs):
             continue
         parts = n.split("/")
         lms = n.replace("/Newton/", "/Lms/")
-        h, l, b = med(runs, n), med(runs, lms), med(runs, n.replace("/hurdle/", "/naive/"))
+        h, l, b = summary(runs, n), summary(runs, lms), summary(runs, n.replace("/hurdle/", "/naive/"))
         print(f"| {parts[3]}/{parts[4]} | {parts[5]} | {fmt(h)} | {fmt(l)} | {fmt(h / l if h and l else None, 2)} | "
               f"{fmt(b / h if b and h else None, 1)} |")
 
@@ -124,9 +124,9 @@ def tick_table(runs):
         _, ctl, size, _ = n.split("/")
         s = n.replace("/mean", "/split")
         allocs = sum(r["allocs"] for r in runs.get(s, [])) if s in runs else None
-        print(f"| {ctl} | {size} | {fmt(med(runs, n))} | {fmt(med(runs, s, 'plain_p50_ns'))} | "
+        print(f"| {ctl} | {size} | {fmt(summary(runs, n))} | {fmt(summary(runs, s, 'plain_p50_ns'))} | "
               f"{fmt(worst(runs, s, 'plain_p999_ns'))} | {fmt(worst(runs, s, 'plain_max_ns'))} | "
-              f"{fmt(med(runs, s, 'phase_p50_ns'))} | {fmt(worst(runs, s, 'phase_p99_ns'))} | "
+              f"{fmt(summary(runs, s, 'phase_p50_ns'))} | {fmt(worst(runs, s, 'phase_p99_ns'))} | "
               f"{fmt(worst(runs, s, 'phase_max_ns'))} | {fmt(allocs)} |")
 
 
@@ -137,8 +137,8 @@ def ode_table(runs):
     print("| ODE step (sense + brain + physics) | ns per 1 ms step (CPU) | brain ns | physics ns | brain share |")
     print("|---|---:|---:|---:|---:|")
     for n in names:
-        share = med(runs, n, "brain_share")
-        print(f"| {n} | {fmt(med(runs, n))} | {fmt(med(runs, n, 'brain_ns'))} | {fmt(med(runs, n, 'physics_ns'))} | "
+        share = summary(runs, n, "brain_share")
+        print(f"| {n} | {fmt(summary(runs, n))} | {fmt(summary(runs, n, 'brain_ns'))} | {fmt(summary(runs, n, 'physics_ns'))} | "
               f"{fmt(100 * share if share is not None else None, 1)} % |")
 
 
@@ -149,7 +149,7 @@ def compare_builds(o2, o3, labels=("-O2", "-O3")):
     for n in sorted(o3):
         if not (n.startswith("phase/") or n.startswith("tick/") or n.startswith("part/")) or n.endswith("/split"):
             continue
-        a, b = med(o2, n), med(o3, n)
+        a, b = summary(o2, n), summary(o3, n)
         if a and b:
             print(f"| {n} | {fmt(a)} | {fmt(b)} | {a / b:.2f} |")
             if n.startswith("phase/hurdle/") and a / b > 1.2:

@@ -512,22 +512,12 @@ std::vector<std::string> scenario_names() {
 std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario) {
   if (scenario != "learn-many") return {};
   // Measured in examples/ode_quadruped/README.md ("What makes learn-many
-  // learnable"): a wider reflex widens the clean lift-off window; eight
-  // strides between trials let one trial's memory fade before the next
-  // (with two, the response to a pattern depended on the trial before); a
-  // lower threshold makes each pattern's detections reproducible; with 32
-  // phases neighbouring start positions (1 cm apart) are 4.6 phases apart
-  // instead of 2.3, so their patterns share fewer cells; k_bl, alpha_stm
-  // and a growing weight norm give the map the authority to shift the
-  // approach by the 1-3 cm some positions need, and the modulation bound
-  // keeps the robot from falling over a large bl. Holding the reflex's hip
-  // boost 0.25 s instead of 0.15 s, with 0.85 rad of it instead of 0.65,
-  // widens the clean window (reflex-sweep, no learning) from 2.8-6.6 to
-  // 2.5-8.6 cm of the 2.1-8.9 cm the lift-off can fall in: over seeds 1-10
-  // at most 2 late signals, all from the position just past the arming
-  // boundary, against up to 15 from both sides of it. With one kind of
-  // failure left, a larger alpha_stm (8) finishes that position's
-  // shortening sooner: learned for 7 of seeds 1-10 (3 with 5).
+  // learnable"): the wide reflex (hip 0.85 rad held 0.25 s, knee 0.8)
+  // widens the clean lift-off window to most of a stride; 8 gap strides let
+  // one trial's memory fade; threshold 0.065 makes the patterns repeatable;
+  // 32 phases separate neighbouring positions; k_bl 2, alpha_stm 8 and a
+  // weight norm up to 8 give the map enough authority, and the 0.12 rad
+  // bound keeps a large bl from tipping the robot.
   return {
       {"--phases", "32"},      {"--reflex-hip", "0.85"},      {"--reflex-knee", "0.8"},
       {"--reflex-hip-hold", "0.25"},

@@ -170,8 +170,7 @@ class Controller {
     }
     ++ticks_;
 
-    const bool accepted = detail::all_finite(features.data(), features.size()) &&
-                          detail::all_finite(ranges.data(), ranges.size());
+    const bool accepted = detail::all_finite(features) && detail::all_finite(ranges);
     if (!accepted) {
       ++rejected_samples_;
       result.status = TickStatus::rejected_sample;

@@ -91,7 +91,7 @@ class DetectionStage {
   /// phase's normalised ranges, size n_s.
   [[nodiscard]] DetectionStatus update(Index j, ConstVectorView u, ConstVectorView y) noexcept {
     if (j < 0 || j >= shape_.phases) return DetectionStatus::bad_phase;
-    if (!all_finite(u) || !all_finite(y)) return DetectionStatus::rejected_sample;
+    if (!detail::all_finite(u) || !detail::all_finite(y)) return DetectionStatus::rejected_sample;
     const Index ns = shape_.sensors;
     const Index first = j * ns;
     auto h = predictions_.segment(first, ns);
@@ -139,10 +139,6 @@ class DetectionStage {
   }
 
  private:
-  /// allFinite() without a branch per value (detail/finite.hpp): Eigen's is
-  /// not inlined for a Ref here, and the vectors are 5-11 long.
-  static bool all_finite(ConstVectorView v) noexcept { return detail::all_finite(v.data(), v.size()); }
-
   /// d = y - h over n cells.
   static void subtract(Index n, const Scalar* y, const Scalar* h, Scalar* d) noexcept {
     Index i = 0;

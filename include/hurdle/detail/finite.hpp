@@ -28,4 +28,7 @@ inline bool all_finite(const Scalar* v, Index n) noexcept {
   return sum == 0;
 }
 
+/// all_finite over a vector view.
+inline bool all_finite(ConstVectorView v) noexcept { return all_finite(v.data(), v.size()); }
+
 }  // namespace hurdle::detail

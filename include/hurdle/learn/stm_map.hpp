@@ -140,7 +140,7 @@ class StmMap {
   [[nodiscard]] bool set_novelty(Index j, ConstVectorView o) noexcept {
     // Plain loops: Eigen's allFinite() and cwiseAbs() on a Ref are not
     // inlined at -O2, and this runs once per phase with cold code.
-    if (j < 0 || j >= shape_.phases || o.size() != shape_.sensors || !detail::all_finite(o.data(), o.size()))
+    if (j < 0 || j >= shape_.phases || o.size() != shape_.sensors || !detail::all_finite(o))
       return false;
     Scalar* held = held_.data() + j * shape_.sensors;
     const Scalar* v = o.data();

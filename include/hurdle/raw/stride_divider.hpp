@@ -131,7 +131,7 @@ class StrideDivider {
   ///         false otherwise, including a rejected tick.
   [[nodiscard]] bool add(Scalar stride_phase, ConstVectorView features, ConstVectorView ranges) noexcept {
     if (features.size() != shape_.features || ranges.size() != shape_.sensors || !std::isfinite(stride_phase) ||
-        !detail::all_finite(features.data(), features.size()) || !detail::all_finite(ranges.data(), ranges.size())) {
+        !detail::all_finite(features) || !detail::all_finite(ranges)) {
       ++rejected_samples_;
       return false;
     }
