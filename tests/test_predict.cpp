@@ -151,6 +151,46 @@ TEST_CASE("The incremental inverse Hessian matches a direct inverse", "[predict]
   CHECK((incremental - direct).cwiseAbs().maxCoeff() < 1e-9 * direct.cwiseAbs().maxCoeff());
 }
 
+TEST_CASE("Newton's step is the updated H's inverse times u, in order and out of order", "[predict][newton]") {
+  // The weights written on H itself: H <- lambda H + u u^T + rho e_k e_k^T,
+  // then w_i += mu_i d_i H^{-1} u (Eq. 3.16 with the updated H), solved
+  // directly. observe() forms H^{-1} u from the Sherman-Morrison by-products;
+  // a learn() whose u observe() did not see takes the product instead.
+  for (const Scalar delta : {0.0, 0.01}) {
+    const GridShape shape{2, 2, 3};
+    Newton::Params params;
+    params.forgetting = 0.7;
+    params.initial_inverse = 10.0;
+    params.regularization = delta;
+    Newton newton(shape, params);
+    const Scalar rho = delta > 0 ? delta * (1.0 - std::pow(0.7, 4.0)) / std::pow(0.7, 3.0) : 0.0;
+    Matrix h[2] = {Matrix::Identity(4, 4) / 10.0, Matrix::Identity(4, 4) / 10.0};
+    Matrix w = Matrix::Zero(4, 4);  // column cell(i, j) = j * 2 + i
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<Scalar> uni(-1.0, 1.0);
+    int updates[2] = {0, 0};
+    for (int n = 0; n < 80; ++n) {
+      const Index j = n % 2;
+      const Vector u = random_input(rng, 3);
+      Vector y(2), hv(2);
+      y << uni(rng), uni(rng);
+      const Vector mu = (Vector(2) << 0.9, 0.4).finished();
+      newton.observe(j, u);
+      h[j] = 0.7 * h[j] + u * u.transpose();
+      h[j](updates[j] % 4, updates[j] % 4) += rho;
+      ++updates[j];
+      newton.predict(j, u, hv);
+      const Vector d = y - hv;
+      // Every fifth step learns at a nearby input observe() did not see.
+      const Vector v = n % 5 == 4 ? Vector(u + 1e-3 * Vector::Ones(4)) : u;
+      newton.learn(j, v, d, mu);
+      const Vector direction = h[j].ldlt().solve(v);
+      for (Index i = 0; i < 2; ++i) w.col(j * 2 + i) += mu(i) * d(i) * direction;
+    }
+    CHECK((newton.weights() - w).cwiseAbs().maxCoeff() < 1e-10 * (1.0 + w.cwiseAbs().maxCoeff()));
+  }
+}
+
 TEST_CASE("10^6 inverse-Hessian updates at forgetting 0.999 stay finite - symmetric and bounded",
           "[predict][newton][rls][long]") {
   const GridShape shape{1, 1, 8};

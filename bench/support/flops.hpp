@@ -32,7 +32,9 @@
 /// |   triangle *= 1/lambda                   | n (n + 1) / 2 + 1                       |
 /// |   regulariser: rho, -rho/(1+rho c_k),    | 3 + 3 + n (n + 1) + n                   |
 /// |     rank-1 on the upper triangle         |                                         |
-/// | Newton learn: P u, mu .* d, rank-1 on W  | (2n^2 - n) + s + 2 n s                  |
+/// | Newton learn: P u from observe's g and c  | (5n + 1) + s + 2 n s                    |
+/// |   (g / denom - beta (c.u) c), mu .* d,   |                                         |
+/// |   rank-1 on W                            |                                         |
 /// | Rls learn: mean mu, lambda               | s + 2                                   |
 /// |   forgetting update as Newton observe    | (2n^2 - n) + (2n + 1) + n(n+1) + n      |
 /// |                                          |   + n(n+1)/2 + 1                        |
@@ -78,7 +80,7 @@ inline double inverse_update_flops(double n) {
 inline double regulariser_flops(double n) { return 6 + n * (n + 1) + n; }
 template <>
 inline double predictor_flops<hurdle::Newton>(const FlopShape& f) {
-  return inverse_update_flops(f.n) + regulariser_flops(f.n) + (2 * f.n * f.n - f.n) + f.s + 2 * f.n * f.s;
+  return inverse_update_flops(f.n) + regulariser_flops(f.n) + (5 * f.n + 1) + f.s + 2 * f.n * f.s;
 }
 template <>
 inline double predictor_flops<hurdle::Rls>(const FlopShape& f) {

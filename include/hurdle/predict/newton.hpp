@@ -59,6 +59,7 @@ class Newton {
     updates_ = Vector::Zero(shape.phases);
     regulariser_ = detail::regulariser_size(params.regularization, params.forgetting, n);
     gain_ = Vector::Zero(n);
+    gain_input_ = Vector::Zero(n);
     work_ = Vector::Zero(n);
     column_ = Vector::Zero(n);
     step_ = Vector::Zero(shape.sensors);
@@ -66,12 +67,21 @@ class Newton {
 
   /// H_j <- lambda H_j + u u^T (+ the cycling regulariser), on P_j = H_j^-1,
   /// in one pass over P_j's triangle.
+  /// Also forms learn()'s step direction P_j u of the updated P_j from the
+  /// pass's by-products, in O(n): Sherman-Morrison gives P' u = g / (lambda +
+  /// u^T g) for the forgotten P' (g = P_old u), and the regulariser's
+  /// P'' = P' - beta c c^T takes beta (c^T u) c off it.
   void observe(Index j, ConstVectorView u) noexcept {
     const Index n = shape_.inputs();
     auto p = inverse_hessians_.middleCols(j * n, n);
     const auto k = static_cast<Index>(updates_(j)) % n;
-    (void)detail::forget_add_regularise(p, u, params_.forgetting, k, regulariser_, work_, column_);
+    const auto [denom, beta] = detail::forget_add_regularise(p, u, params_.forgetting, k, regulariser_, work_, column_);
     updates_(j) += 1.0;
+    const Scalar inverse_denom = 1.0 / denom;
+    const Scalar along_column = beta != 0.0 ? beta * column_.dot(u) : 0.0;
+    for (Index r = 0; r < n; ++r) gain_(r) = work_(r) * inverse_denom - along_column * column_(r);
+    gain_input_ = u;
+    gain_phase_ = j;
   }
 
   void predict(Index j, ConstVectorView u, VectorView h) const noexcept {
@@ -79,9 +89,15 @@ class Newton {
   }
 
   /// W_j += (P_j u)(mu .* d)^T: the Newton step of every cell of phase j.
+  /// P_j u comes from observe(j, u) when that was the last observe and saw
+  /// the same u (the concept's call order); otherwise it is the product.
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     const Index n = shape_.inputs();
-    detail::symmetric_product(inverse_hessians_.middleCols(j * n, n), u, gain_);
+    if (j != gain_phase_ || gain_input_ != u) {
+      detail::symmetric_product(inverse_hessians_.middleCols(j * n, n), u, gain_);
+      gain_input_ = u;
+      gain_phase_ = j;
+    }
     detail::rate_times_error(shape_.sensors, mu.data(), d.data(), step_.data());
     detail::affine_step(weights_, shape_.sensors, j, gain_, step_);
   }
@@ -97,6 +113,7 @@ class Newton {
 
   template <class Visitor>
   void visit_state(Visitor& visit) {
+    gain_phase_ = -1;  // a visitor may load new P_j: the kept P_j u would be stale
     visit_members(*this, visit);
   }
   template <class Visitor>
@@ -120,6 +137,9 @@ class Newton {
   Scalar regulariser_ = 0;   // rho of the cycling regulariser
   Vector gain_, work_, step_;
   Vector column_;  // workspace: the regulariser's c = P e_k
+  // gain_ = P_j u for j = gain_phase_ and u = gain_input_ (-1: nothing kept).
+  Vector gain_input_;
+  Index gain_phase_ = -1;
 };
 
 static_assert(is_predictor_v<Newton>, "Newton must model hurdle::Predictor (see hurdle/predict/concept.hpp)");
