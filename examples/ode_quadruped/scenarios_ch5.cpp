@@ -750,7 +750,6 @@ Outcome run_learn_shift(const Options& o, std::ostream& out, std::ostream& err) 
 Outcome run_learn_many(const Options& o, std::ostream& out, std::ostream& err) {
   Options opt = o;
   const int n = std::max(1, o.aps);
-  opt.trials = o.trials == Options{}.trials ? 150 : o.trials;
   opt.quiet_last = 50;
   std::vector<int> pick(static_cast<std::size_t>(opt.trials));
   std::mt19937_64 rng(o.seed * 7919 + 17);
