@@ -32,7 +32,7 @@
 /// |   triangle *= 1/lambda                   | n (n + 1) / 2 + 1                       |
 /// |   regulariser: rho, -rho/(1+rho c_k),    | 3 + 3 + n (n + 1) + n                   |
 /// |     rank-1 on the upper triangle         |                                         |
-/// | Newton learn: P u from observe's g and c  | (5n + 1) + s + 2 n s                    |
+/// | Newton learn: P u from observe's g, c    | (5n + 1) + s + 2 n s                    |
 /// |   (g / denom - beta (c.u) c), mu .* d,   |                                         |
 /// |   rank-1 on W                            |                                         |
 /// | Rls learn: mean mu, lambda               | s + 2                                   |
