@@ -105,6 +105,36 @@ TEST_CASE("LMS static rate is 1 / (100 lambda_max) of the first 10 inputs (Eq. 5
   }
 }
 
+TEST_CASE("LMS caps a rate at 1 / ||u||^2: one step removes at most the whole error at u", "[predict][lms]") {
+  // fixed_rate 10 with ||u||^2 = 1 + 0.25 + 4 = 5.25: the uncapped step
+  // would leave (1 - 10 * 5.25) d = -51.5 d at u, and repeated steps would
+  // diverge. Capped at 1 / 5.25 the first step lands exactly on y, and the
+  // second cell, whose rate 0.1 is under the cap, removes 0.1 * 5.25 of its error.
+  const GridShape shape{2, 1, 2};
+  Lms::Params params;
+  params.fixed_rate = 10.0;
+  Lms lms(shape, params);
+  Vector u(3), y(2), h(2), d(2), mu(2);
+  u << 1.0, 0.5, -2.0;
+  y << 0.8, -0.4;
+  mu << 10.0, 0.1;
+  lms.observe(0, u);
+  lms.predict(0, u, h);
+  d = y - h;
+  lms.learn(0, u, d, mu);
+  lms.predict(0, u, h);
+  CHECK(h(0) == Approx(0.8).margin(1e-12));
+  CHECK(h(1) == Approx(-0.4 * 0.1 * 5.25).margin(1e-12));
+  for (int n = 0; n < 1000; ++n) {
+    lms.predict(0, u, h);
+    d = y - h;
+    lms.learn(0, u, d, mu);
+  }
+  CHECK(lms.weights().allFinite());
+  lms.predict(0, u, h);
+  CHECK(h(1) == Approx(-0.4).margin(1e-9));
+}
+
 TEST_CASE("Newton with mu = 1 and no forgetting solves least squares exactly", "[predict][newton]") {
   const GridShape shape{3, 1, 4};
   Newton::Params params;

@@ -667,8 +667,10 @@ TEST_CASE("every parameter is checked at construction, naming it and its bound",
                        "both or nearer");
   }
   SECTION("predictors") {
-    policy_rejects<Lms>([](Lms::Params& p) { p.rate_divisor = 0; }, "rate_divisor", "> 0");
-    policy_rejects<Lms>([](Lms::Params& p) { p.rate_divisor = kNaN; }, "rate_divisor", "> 0");
+    policy_rejects<Lms>([](Lms::Params& p) { p.rate_divisor = 0; }, "rate_divisor", ">= 1e-6");
+    policy_rejects<Lms>([](Lms::Params& p) { p.rate_divisor = kNaN; }, "rate_divisor", ">= 1e-6");
+    // The fuzzer's find: a subnormal kappa made eta = 1 / (kappa lambda_max) infinite.
+    policy_rejects<Lms>([](Lms::Params& p) { p.rate_divisor = 5e-324; }, "rate_divisor", ">= 1e-6");
     policy_rejects<Lms>([](Lms::Params& p) { p.calibration_samples = 0; }, "calibration_samples", ">= 1");
     policy_rejects<Lms>([](Lms::Params& p) { p.fixed_rate = -1; }, "fixed_rate", ">= 0");
     policy_rejects<Lms>([](Lms::Params& p) { p.fixed_rate = kInf; }, "fixed_rate", "finite");

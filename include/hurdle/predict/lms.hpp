@@ -27,7 +27,7 @@ namespace hurdle {
 class Lms {
  public:
   struct Params {
-    /// kappa in eta = 1 / (kappa lambda_max), > 0. 100 is Eq. 5.1, 1000 the
+    /// kappa in eta = 1 / (kappa lambda_max), >= 1e-6. 100 is Eq. 5.1, 1000 the
     /// "slow" variant of Eq. 5.2; kappa < 1 breaks the bound of Eq. 3.11.
     /// The default, 1.25, is not the dissertation's: with kappa = 100 a step
     /// removes at most ~1 % of an error, so the model can neither absorb a
@@ -43,8 +43,10 @@ class Lms {
 
   Lms(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
     detail::check_shape(shape, "Lms");
-    detail::require(params.rate_divisor > 0.0 && std::isfinite(params.rate_divisor), "Lms", "rate_divisor",
-                    "> 0 and finite", params.rate_divisor);
+    // Below 1e-6 eta = 1 / (kappa lambda_max) can overflow (the fuzzer found
+    // kappa = 5e-324 giving eta = inf); a rate 10^6 times Eq. 3.11's is no use.
+    detail::require(params.rate_divisor >= 1e-6 && std::isfinite(params.rate_divisor), "Lms", "rate_divisor",
+                    ">= 1e-6 and finite", params.rate_divisor);
     detail::require(params.calibration_samples >= 1, "Lms", "calibration_samples", ">= 1", params.calibration_samples);
     detail::require(params.fixed_rate >= 0.0 && std::isfinite(params.fixed_rate), "Lms", "fixed_rate",
                     ">= 0 and finite", params.fixed_rate);
@@ -74,9 +76,22 @@ class Lms {
     detail::affine_predict(weights_, shape_.sensors, j, u, h);
   }
 
-  /// One LMS iteration for phase j's cells: W_j += u (mu .* d)^T (Eq. 3.10).
+  /// One LMS iteration for phase j's cells: W_j += u (mu .* d)^T (Eq. 3.10),
+  /// each rate capped at 1 / ||u||^2 so that a step removes at most the
+  /// whole error at the current input. eta_j is sized on the calibration
+  /// inputs; a phase calibrated on small or constant features and then fed
+  /// larger ones would otherwise step with mu ||u||^2 > 2 and diverge (the
+  /// fuzzer found the weights overflowing). Inputs like the calibration
+  /// ones have eta ||u||^2 ~ 1 / rate_divisor < 1, where the cap is inactive.
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
-    detail::rate_times_error(shape_.sensors, mu.data(), d.data(), step_.data());
+    const Scalar cap = 1.0 / u.squaredNorm();  // u(0) = 1, so ||u|| >= 1
+    bool capped = false;
+    for (Index i = 0; i < shape_.sensors; ++i) capped |= mu(i) > cap;
+    if (capped) {
+      for (Index i = 0; i < shape_.sensors; ++i) step_(i) = std::min(mu(i), cap) * d(i);
+    } else {
+      detail::rate_times_error(shape_.sensors, mu.data(), d.data(), step_.data());
+    }
     detail::affine_step(weights_, shape_.sensors, j, u, step_);
   }
 
