@@ -105,11 +105,11 @@ TEST_CASE("LMS static rate is 1 / (100 lambda_max) of the first 10 inputs (Eq. 5
   }
 }
 
-TEST_CASE("LMS caps a rate at 1 / ||u||^2: one step removes at most the whole error at u", "[predict][lms]") {
+TEST_CASE("LMS caps a rate at 1.5 / ||u||^2: a step cannot grow the error at u", "[predict][lms]") {
   // fixed_rate 10 with ||u||^2 = 1 + 0.25 + 4 = 5.25: the uncapped step
   // would leave (1 - 10 * 5.25) d = -51.5 d at u, and repeated steps would
-  // diverge. Capped at 1 / 5.25 the first step lands exactly on y, and the
-  // second cell, whose rate 0.1 is under the cap, removes 0.1 * 5.25 of its error.
+  // diverge. Capped at 1.5 / 5.25 the first step leaves (1 - 1.5) d = -0.5 d,
+  // and the second cell, whose rate 0.1 is under the cap, removes 0.1 * 5.25 of its error.
   const GridShape shape{2, 1, 2};
   Lms::Params params;
   params.fixed_rate = 10.0;
@@ -123,7 +123,7 @@ TEST_CASE("LMS caps a rate at 1 / ||u||^2: one step removes at most the whole er
   d = y - h;
   lms.learn(0, u, d, mu);
   lms.predict(0, u, h);
-  CHECK(h(0) == Approx(0.8).margin(1e-12));
+  CHECK(h(0) == Approx(0.8 * 1.5).margin(1e-12));
   CHECK(h(1) == Approx(-0.4 * 0.1 * 5.25).margin(1e-12));
   for (int n = 0; n < 1000; ++n) {
     lms.predict(0, u, h);
@@ -132,6 +132,7 @@ TEST_CASE("LMS caps a rate at 1 / ||u||^2: one step removes at most the whole er
   }
   CHECK(lms.weights().allFinite());
   lms.predict(0, u, h);
+  CHECK(h(0) == Approx(0.8).margin(1e-9));  // -0.5 per step: 0.5^1000 of the first error is left
   CHECK(h(1) == Approx(-0.4).margin(1e-9));
 }
 

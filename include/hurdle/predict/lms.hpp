@@ -77,14 +77,15 @@ class Lms {
   }
 
   /// One LMS iteration for phase j's cells: W_j += u (mu .* d)^T (Eq. 3.10),
-  /// each rate capped at 1 / ||u||^2 so that a step removes at most the
-  /// whole error at the current input. eta_j is sized on the calibration
-  /// inputs; a phase calibrated on small or constant features and then fed
-  /// larger ones would otherwise step with mu ||u||^2 > 2 and diverge (the
-  /// fuzzer found the weights overflowing). Inputs like the calibration
-  /// ones have eta ||u||^2 ~ 1 / rate_divisor < 1, where the cap is inactive.
+  /// each rate capped at 1.5 / ||u||^2, inside the range (0, 2) where a step
+  /// shrinks the error at the current input. eta_j is sized on the
+  /// calibration inputs; a phase calibrated on small or constant features
+  /// and then fed larger ones would otherwise step with mu ||u||^2 > 2 and
+  /// diverge (the fuzzer found the weights overflowing). Inputs like the
+  /// calibration ones have eta ||u||^2 ~ 1 / rate_divisor (0.8 by default;
+  /// the ODE example's walks reach 1.03), where the cap is inactive.
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
-    const Scalar cap = 1.0 / u.squaredNorm();  // u(0) = 1, so ||u|| >= 1
+    const Scalar cap = 1.5 / u.squaredNorm();  // u(0) = 1, so ||u|| >= 1
     bool capped = false;
     for (Index i = 0; i < shape_.sensors; ++i) capped |= mu(i) > cap;
     if (capped) {
