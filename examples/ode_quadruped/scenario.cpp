@@ -517,8 +517,8 @@ std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario) {
   // one trial's memory fade; threshold 0.065 makes the patterns repeatable;
   // 32 phases separate neighbouring positions; k_bl 2, alpha_stm 8 and a
   // weight norm up to 8 give the map enough authority, and the 0.12 rad
-  // bound keeps a large bl from tipping the robot. 250 trials: the last
-  // corrections of the position at the arming boundary come up to trial 192.
+  // bound keeps a large bl from tipping the robot. 250 trials: the position
+  // armed just past the boundary is still corrected as late as trial 192.
   return {
       {"--trials", "250"},
       {"--phases", "32"},      {"--reflex-hip", "0.85"},      {"--reflex-knee", "0.8"},

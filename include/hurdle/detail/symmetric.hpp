@@ -22,11 +22,9 @@ auto upper(Block&& p) {
   return p.template selfadjointView<Eigen::Upper>();
 }
 
-/// g = P u for the symmetric P stored in the upper triangle of the block p.
-/// Eigen's selfadjoint kernel, kept for its summation order: the Newton
-/// step at forgetting 0.5 amplifies a reordering's last-bit differences to
-/// ~5e-12 in h within 300 strides (a hand loop was tried), against 7e-15
-/// for the naive per-cell baseline that uses the same kernel.
+/// g = P u for the symmetric P stored in the upper triangle of the block p,
+/// by Eigen's selfadjoint kernel: an inline column loop of our own was no
+/// faster (bench/README.md, run 8) and would reorder P's rounding.
 template <class Block>
 void symmetric_product(const Block& p, ConstVectorView u, VectorView g) noexcept {
   g.noalias() = upper(p) * u;

@@ -86,13 +86,8 @@ class Lms {
   /// the ODE example's walks reach 1.03), where the cap is inactive.
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     const Scalar cap = 1.5 / u.squaredNorm();  // u(0) = 1, so ||u|| >= 1
-    bool capped = false;
-    for (Index i = 0; i < shape_.sensors; ++i) capped |= mu(i) > cap;
-    if (capped) {
-      for (Index i = 0; i < shape_.sensors; ++i) step_(i) = std::min(mu(i), cap) * d(i);
-    } else {
-      detail::rate_times_error(shape_.sensors, mu.data(), d.data(), step_.data());
-    }
+    // min returns mu itself below the cap: the uncapped steps are mu d to the bit.
+    for (Index i = 0; i < shape_.sensors; ++i) step_(i) = std::min(mu(i), cap) * d(i);
     detail::affine_step(weights_, shape_.sensors, j, u, step_);
   }
 
