@@ -3,6 +3,8 @@
 /// The weight layout every affine predictor shares, and its prediction.
 #pragma once
 
+#include <algorithm>
+
 #include "hurdle/detail/lanes.hpp"
 #include "hurdle/types.hpp"
 
@@ -49,6 +51,19 @@ inline void rate_times_error(Index n, const Scalar* mu, const Scalar* d, Scalar*
   for (; i + 2 <= n; i += 2) store2(step + i, load2(mu + i) * load2(d + i));
 #endif
   for_leftover(i, n, [&](Index c) { step[c] = mu[c] * d[c]; });
+}
+
+/// step = min(mu, cap) .* d over a phase's n cells: rate_times_error with
+/// each rate capped (std::min's comparison, so a rate below the cap is used
+/// as it is and its step is mu d to the bit).
+inline void capped_rate_times_error(Index n, const Scalar* mu, const Scalar* d, Scalar cap, Scalar* step) noexcept {
+  Index i = 0;
+#if HURDLE_HAVE_LANES
+  // min2(cap, mu) is `cap < mu ? cap : mu`, std::min(mu, cap) lane by lane.
+  const Double2 caps = {cap, cap};
+  for (; i + 2 <= n; i += 2) store2(step + i, min2(caps, load2(mu + i)) * load2(d + i));
+#endif
+  for_leftover(i, n, [&](Index c) { step[c] = std::min(mu[c], cap) * d[c]; });
 }
 
 /// W_j += u step^T for phase j's block of the weights: one axpy per cell.

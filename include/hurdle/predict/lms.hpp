@@ -86,8 +86,9 @@ class Lms {
   /// the ODE example's walks reach 1.03), where the cap is inactive.
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     const Scalar cap = 1.5 / u.squaredNorm();  // u(0) = 1, so ||u|| >= 1
-    // min returns mu itself below the cap: the uncapped steps are mu d to the bit.
-    for (Index i = 0; i < shape_.sensors; ++i) step_(i) = std::min(mu(i), cap) * d(i);
+    // Below the cap the steps are mu d to the bit. Two cells at a time, as
+    // the other per-phase loops, so -O2 gets the same vector code as -O3.
+    detail::capped_rate_times_error(shape_.sensors, mu.data(), d.data(), cap, step_.data());
     detail::affine_step(weights_, shape_.sensors, j, u, step_);
   }
 
