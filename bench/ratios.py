@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: MIT
 """Tables from hurdle_bench's JSON output: per-phase update vs the naive baseline,
-fraction of the core's peak, Newton vs LMS, controller ticks, and -O2 vs -O3.
+fraction of the core's peak, Newton vs LMS, controller ticks, the paired ratios
+(pair/), and -O2 vs -O3.
 
   hurdle_bench --benchmark_repetitions=3 --benchmark_out=o3.json --benchmark_out_format=json
   bench/ratios.py o3.json                       # one build
@@ -130,6 +131,31 @@ def tick_table(runs):
               f"{fmt(worst(runs, s, 'phase_max_ns'))} | {fmt(allocs)} |")
 
 
+def paired_table(runs):
+    """pair/<first>-<second>/...: the two stages in alternating chunks; second/first per
+    chunk pair. The ratio columns are medians over repetitions whatever --stat says:
+    a ratio's minimum is not its best estimate."""
+    names = sorted(n for n in runs if n.startswith("pair/"))
+    if not names:
+        return
+    print("| pair (first-second) | predictor / rate / gain | size | first ns | second ns | second/first "
+          "(median of chunk pairs) | quartiles |")
+    print("|---|---|---|---:|---:|---:|---|")
+
+    def med(n, key):
+        vals = [r.get(key) for r in runs[n] if r.get(key) is not None]
+        return statistics.median(vals) if vals else None
+
+    for n in names:
+        parts = n.split("/")
+        pair, size = parts[1], parts[-1]
+        case = "/".join(parts[2:-1])
+        q25, q75 = med(n, "ratio_q25"), med(n, "ratio_q75")
+        print(f"| {pair} | {case} | {size} | {fmt(summary(runs, n, 'first_ns'))} | "
+              f"{fmt(summary(runs, n, 'second_ns'))} | {fmt(med(n, 'ratio'), 2)} | "
+              f"{fmt(q25, 2)}-{fmt(q75, 2)} |")
+
+
 def ode_table(runs):
     names = sorted(n for n in runs if n.startswith("ode/"))
     if not names:
@@ -179,6 +205,8 @@ def main():
     newton_vs_lms(runs)
     print()
     tick_table(runs)
+    print()
+    paired_table(runs)
     print()
     ode_table(runs)
     if args.o2:
