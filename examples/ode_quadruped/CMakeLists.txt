@@ -22,3 +22,23 @@ target_link_libraries(hurdle_quadruped PRIVATE hurdle_quadruped_sim hurdle::hurd
 if(TARGET CLI11::CLI11)
   target_link_libraries(hurdle_quadruped PRIVATE CLI11::CLI11)
 endif()
+
+# The CLI refuses bad options before any simulation. Without its checks each
+# of these ran a meaningless scenario, aborted inside ODE (a negative box
+# size), wrapped around (an unsigned seed) or, for --dt above the
+# controller's max_dt, never ended its first trial.
+if(HURDLE_BUILD_TESTS)
+  function(hurdle_cli_test name expected)
+    add_test(NAME cli_${name} COMMAND hurdle_quadruped ${ARGN} -q)
+    set_tests_properties(cli_${name} PROPERTIES LABELS "sim" PASS_REGULAR_EXPRESSION "${expected}" TIMEOUT 60)
+  endfunction()
+  hurdle_cli_test(rejects_zero_trials "--trials: Value 0 not in range" learn-fixed --trials 0)
+  hurdle_cli_test(rejects_dt_beyond_max "--dt: Value 0.5 not in range" learn-fixed --dt 0.5)
+  hurdle_cli_test(rejects_negative_obstacle "--obstacle-height: Value -0.01 not in range" learn-fixed
+                  --obstacle-height -0.01)
+  hurdle_cli_test(rejects_negative_seed "--seed: must be a non-negative integer, got -5" walk --seed -5)
+  hurdle_cli_test(rejects_distance_text "--distance 'abc' is not a positive number" learn-fixed --distance abc)
+  hurdle_cli_test(rejects_zero_positions "--aps: Value 0 not in range" learn-many --aps 0)
+  # and still takes good ones: one stride of the walk scenario
+  hurdle_cli_test(accepts_a_walk "VERDICT: walks straight" walk --strides 1 --seed 2 --dt 0.002)
+endif()

@@ -3,8 +3,10 @@
 /// hurdle_quadruped: runs a scenario of the ODE quadruped and prints a verdict.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <fstream>
 #include <iostream>
+#include <string>
 
 #include "quadruped/scenario.hpp"
 
@@ -14,18 +16,33 @@ int main(int argc, char** argv) {
   std::string names;
   for (const auto& n : quadruped::scenario_names()) names += (names.empty() ? "" : ", ") + n;
   app.add_option("scenario", o.scenario, "scenario to run: " + names)->capture_default_str();
-  app.add_option("--trials", o.trials, "number of trials")->capture_default_str();
+  app.add_option("--trials", o.trials, "number of trials")->capture_default_str()->check(CLI::Range(1, 1000000));
   std::string distance = "4.6L";
   app.add_option("--distance", distance,
                  "start distance from the fore-right paw to the obstacle: metres (e.g. 0.4) or measured stride "
                  "lengths L with a trailing L (e.g. 4.6L; L is measured in the warm-up)")
       ->capture_default_str();
-  app.add_option("--seed", o.seed, "seed of the range-sensor noise")->capture_default_str();
+  // The seed is unsigned: without this "-5" would wrap around.
+  const CLI::Validator digits_only(
+      [](std::string& text) {
+        return text.empty() || text.find_first_not_of("0123456789") != std::string::npos
+                   ? std::string("must be a non-negative integer, got " + text)
+                   : std::string();
+      },
+      "");
+  app.add_option("--seed", o.seed, "seed of the range-sensor noise")->capture_default_str()->check(digits_only);
   app.add_option("--predictor", o.predictor, "forward model: lms, newton, nlms or rls")->capture_default_str();
   app.add_option("--gain", o.gain, "novelty gain rule: gaussian or confidence")->capture_default_str();
-  app.add_option("--dt", o.world.dt, "physics and controller step, s")->capture_default_str();
-  app.add_option("--strides", o.strides, "walk: strides to measure")->capture_default_str();
-  app.add_option("--aps", o.aps, "learn-many: evenly spaced start positions in [d + L, d + 2L)")->capture_default_str();
+  // Above 0.02 s the robot falls; above the controller's max_dt (0.05 s) the
+  // controller refuses every tick, the warm-up measures L = 0 and the first
+  // trial never ends.
+  app.add_option("--dt", o.world.dt, "physics and controller step, s")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-4, 0.02));
+  app.add_option("--strides", o.strides, "walk: strides to measure")->capture_default_str()->check(CLI::Range(1, 1000000));
+  app.add_option("--aps", o.aps, "learn-many: evenly spaced start positions in [d + L, d + 2L)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   app.add_option("--phases", o.learner.phases, "n_p, stride phases of the learner's grid")->capture_default_str();
   app.add_option("--period", o.gait.period, "stride period T, s")->capture_default_str();
   app.add_option("--hip-amplitude", o.gait.hip_amplitude, "CPG hip-swing amplitude, rad")->capture_default_str();
@@ -74,15 +91,24 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 5.0));
   app.add_flag("--reflex-with-modulation{false}", o.gait.reflex_ignores_modulation,
                "the reflex swing's hip amplitude includes the stride modulation (the library's default)");
-  app.add_option("--servo-speed", o.robot.servo_max_speed, "servo speed limit, rad/s")->capture_default_str();
-  app.add_option("--servo-gain", o.robot.servo_gain, "servo gain K, 1/s")->capture_default_str();
-  app.add_option("--friction", o.world.friction, "Coulomb friction of the paws")->capture_default_str();
+  app.add_option("--servo-speed", o.robot.servo_max_speed, "servo speed limit, rad/s")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--servo-gain", o.robot.servo_gain, "servo gain K, 1/s")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--friction", o.world.friction, "Coulomb friction of the paws")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--knee-in-front{false}", o.robot.fore_paw_flexes_forward,
                "fore knees flex the paw backward-up (knee in front) instead of forward-up");
-  app.add_option("--obstacle-height", o.world.obstacle_height, "m")->capture_default_str();
-  app.add_option("--obstacle-depth", o.world.obstacle_depth, "m, along the path")->capture_default_str();
+  app.add_option("--obstacle-height", o.world.obstacle_height, "m")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 1.0));
+  app.add_option("--obstacle-depth", o.world.obstacle_depth, "m, along the path")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 1.0));
   app.add_option("--noise", o.range.lookup.noise_scale, "factor on Table 4.2's range noise (0 = none)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--out", o.out_dir, "directory for CSV logs");
   app.add_option("--json", o.json_file, "file for the JSON summary");
   app.add_option("--load", o.load_file,
@@ -96,7 +122,12 @@ int main(int argc, char** argv) {
   for (const auto& d : quadruped::scenario_defaults("learn-many")) own += " " + d.flag + " " + d.value;
   app.footer("learn-many uses its own settings unless they are given:" + own +
              " (it says which on stderr); every other scenario uses the defaults shown.");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help exits 0; a bad option exits 2, as a bad configuration does below.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   o.progress = !quiet;
   std::string chosen;
   for (const auto& d : quadruped::scenario_defaults(o.scenario)) {
@@ -107,14 +138,26 @@ int main(int argc, char** argv) {
   if (!chosen.empty() && o.progress) std::cerr << o.scenario << " uses its own settings:" << chosen << '\n';
   // With the knee in front, the fore legs' stance posture mirrors the hind legs'.
   if (!o.robot.fore_paw_flexes_forward) o.gait.fore_hip_offset = -o.gait.fore_hip_offset;
-  try {
-    if (!distance.empty() && (distance.back() == 'L' || distance.back() == 'l')) {
-      o.distance = std::stod(distance.substr(0, distance.size() - 1));
-      o.distance_in_strides = true;
-    } else {
-      o.distance = std::stod(distance);
-      o.distance_in_strides = false;
+  {
+    // Metres, or stride lengths with a trailing L; the whole text must be the number.
+    const bool in_strides = !distance.empty() && (distance.back() == 'L' || distance.back() == 'l');
+    const std::string number = in_strides ? distance.substr(0, distance.size() - 1) : distance;
+    std::size_t used = 0;
+    double value = 0;
+    try {
+      value = std::stod(number, &used);
+    } catch (const std::exception&) {
+      used = 0;
     }
+    if (number.empty() || used != number.size() || !(value > 0) || !std::isfinite(value)) {
+      std::cerr << "hurdle_quadruped: --distance '" << distance
+                << "' is not a positive number of metres (e.g. 0.4) or of stride lengths (e.g. 4.6L)\n";
+      return 2;
+    }
+    o.distance = value;
+    o.distance_in_strides = in_strides;
+  }
+  try {
     const quadruped::Outcome r = quadruped::run_scenario(o, std::cout, std::cerr);
     if (!o.json_file.empty()) {
       std::ofstream f(o.json_file);
