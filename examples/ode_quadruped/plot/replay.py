@@ -129,6 +129,8 @@ def main():
     ap.add_argument("--before", type=float, default=2.5, help="seconds shown before the trial's end")
     ap.add_argument("--no-gif", action="store_true", help="only the PNG strip of frames")
     a = ap.parse_args()
+    if not os.path.exists(os.path.join(a.dir, "poses.csv")):
+        sys.exit(f"{a.dir}: no poses.csv (run a learning scenario with --out {a.dir})")
     meta = read_meta(a.dir)
     trial = a.trial
     if trial is None:
