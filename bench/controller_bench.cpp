@@ -173,10 +173,9 @@ void part_stride_divider(benchmark::State& state, GridShape shape) {
 
 template <class Ctl>
 void register_controller(const std::string& name) {
-  const std::pair<const char*, GridShape> sizes[] = {{"bioloid", GridShape{10, 16, 8}},
-                                                      {"aibo", GridShape{5, 40, 10}}};
-  for (const auto& [size, shape] : sizes) {
-    const GridShape s = shape;
+  for (const BenchSize& bench_size : kBenchSizes) {
+    const GridShape s = bench_size.shape;
+    const std::string size = bench_size.name;
     benchmark::RegisterBenchmark(("tick/" + name + "/" + size + "/mean").c_str(),
                                  [s](benchmark::State& st) { tick_mean<Ctl>(st, s); });
     benchmark::RegisterBenchmark(("tick/" + name + "/" + size + "/split").c_str(),
@@ -187,11 +186,11 @@ void register_controller(const std::string& name) {
 const bool registered = [] {
   benchmark::RegisterBenchmark("part/HopfCpg_step", part_cpg_step);
   benchmark::RegisterBenchmark("part/StmMap_integrate/bioloid",
-                               [](benchmark::State& st) { part_map_integrate(st, GridShape{10, 16, 8}); });
+                               [](benchmark::State& st) { part_map_integrate(st, kBioloid); });
   benchmark::RegisterBenchmark("part/StmMap_integrate/aibo",
-                               [](benchmark::State& st) { part_map_integrate(st, GridShape{5, 40, 10}); });
+                               [](benchmark::State& st) { part_map_integrate(st, kAibo); });
   benchmark::RegisterBenchmark("part/StrideDivider_add/bioloid",
-                               [](benchmark::State& st) { part_stride_divider(st, GridShape{10, 16, 8}); });
+                               [](benchmark::State& st) { part_stride_divider(st, kBioloid); });
   register_controller<hurdle::Controller<>>("Lms");
   register_controller<hurdle::Controller<hurdle::Newton>>("Newton");
   return true;

@@ -29,15 +29,6 @@ namespace {
 
 using hurdle::DetectionStage;
 
-struct Size {
-  const char* name;
-  GridShape shape;
-};
-// Bioloid: 10 sensors x 16 phases, 8 features; AIBO: 5 x 40, 10 features (DESIGN.md section 7).
-const Size kSizes[] = {{"bioloid", GridShape{10, 16, 8}}, {"aibo", GridShape{5, 40, 10}}};
-
-constexpr Index kPoolStrides = 64;     // distinct records cycled through: 64 strides of every phase
-constexpr Index kWarmupStrides = 200;  // calibration over, confidence at its steady state
 constexpr std::size_t kTailSamples = 20000;
 
 /// The fixture: one stage (hurdle's or the naive one), warmed up on the pool,
@@ -139,7 +130,7 @@ constexpr const char* name_of<hurdle::ConfidenceGain>() {
 template <class P, class R, class G>
 void register_combination() {
   const std::string combo = std::string(name_of<P>()) + "/" + name_of<R>() + "/" + name_of<G>();
-  for (const Size& size : kSizes) {
+  for (const BenchSize& size : kBenchSizes) {
     const FlopShape f{static_cast<double>(size.shape.sensors), static_cast<double>(size.shape.inputs()),
                       static_cast<double>(hurdle::ConfidenceRate::Params{}.window)};
     const double flops = phase_update_flops<P, R, G>(f);

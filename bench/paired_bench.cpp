@@ -29,9 +29,7 @@
 namespace hurdle_bench {
 namespace {
 
-constexpr Index kPoolStrides = 64;      // as detection_bench.cpp
-constexpr Index kWarmupStrides = 200;   // calibration over, confidence steady
-constexpr Index kStridesPerChunk = 4;   // 64 updates at Bioloid, 160 at AIBO
+constexpr Index kStridesPerChunk = 4;  // 64 updates at Bioloid, 160 at AIBO
 
 /// One stage and its place in the record pool.
 template <class Impl>
@@ -111,11 +109,9 @@ using hurdle::Lms;
 using hurdle::Newton;
 
 const bool registered = [] {
-  const std::pair<const char*, GridShape> sizes[] = {{"bioloid", GridShape{10, 16, 8}},
-                                                      {"aibo", GridShape{5, 40, 10}}};
-  for (const auto& [size, shape] : sizes) {
-    const GridShape s = shape;
-    const std::string tail = std::string("/ConfidenceRate/GaussianGain/") + size;
+  for (const BenchSize& size : kBenchSizes) {
+    const GridShape s = size.shape;
+    const std::string tail = std::string("/ConfidenceRate/GaussianGain/") + size.name;
     // The issue-6 goals: naive / hurdle for LMS and Newton, Newton / LMS.
     benchmark::RegisterBenchmark(("pair/hurdle-naive/Lms" + tail).c_str(), [s](benchmark::State& st) {
       paired<DetectionStage<Lms, ConfidenceRate, GaussianGain>, naive::Stage<Lms, ConfidenceRate, GaussianGain>>(st,

@@ -18,6 +18,22 @@ using hurdle::Index;
 using hurdle::Matrix;
 using hurdle::Scalar;
 
+/// The two grids every benchmark times (DESIGN.md section 7): Bioloid, 10
+/// sensors x 16 phases, 8 features; AIBO, 5 x 40, 10 features.
+struct BenchSize {
+  const char* name;
+  GridShape shape;
+};
+inline constexpr BenchSize kBenchSizes[] = {{"bioloid", GridShape{10, 16, 8}}, {"aibo", GridShape{5, 40, 10}}};
+inline constexpr GridShape kBioloid = kBenchSizes[0].shape;
+inline constexpr GridShape kAibo = kBenchSizes[1].shape;
+
+/// Per-phase benchmarks: distinct records cycled through (strides of every
+/// phase), and the strides run before timing (LMS calibration over,
+/// confidence at its steady state).
+inline constexpr Index kPoolStrides = 64;
+inline constexpr Index kWarmupStrides = 200;
+
 inline constexpr Scalar kTwoPi = 6.283185307179586;
 /// Leg phase offsets of a lateral-sequence walk (LF, RF, LH, RH), fractions of a stride.
 inline constexpr Scalar kLegOffset[4] = {0.0, 0.5, 0.75, 0.25};
