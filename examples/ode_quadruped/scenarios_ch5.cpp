@@ -28,6 +28,7 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "quadruped/brain.hpp"
 #include "quadruped/trial.hpp"
@@ -748,8 +749,11 @@ Outcome run_learn_shift(const Options& o, std::ostream& out, std::ostream& err) 
 /// learn-many (Figs. 5.28-5.29): start distances drawn from N evenly spaced
 /// positions st + L (1 + k / N), k < N, in [st + L, st + 2L).
 Outcome run_learn_many(const Options& o, std::ostream& out, std::ostream& err) {
+  // The CLI refuses these already; a caller that builds Options gets the same answer.
+  if (o.aps < 1) throw std::invalid_argument("learn-many: aps must be >= 1 (got " + std::to_string(o.aps) + ")");
+  if (o.trials < 1) throw std::invalid_argument("learn-many: trials must be >= 1 (got " + std::to_string(o.trials) + ")");
   Options opt = o;
-  const int n = std::max(1, o.aps);
+  const int n = o.aps;
   opt.quiet_last = 50;
   std::vector<int> pick(static_cast<std::size_t>(opt.trials));
   std::mt19937_64 rng(o.seed * 7919 + 17);
