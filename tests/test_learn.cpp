@@ -189,6 +189,30 @@ TEST_CASE("the logistic of (3.26) cannot overflow", "[learn][stm]") {
   CHECK(m.memory()[0] == Approx(1e6 * (1 - std::exp(-0.1)) * std::exp(-0.1)).epsilon(1e-9));
 }
 
+TEST_CASE("a tick thousands of times tau_stm puts the memory on the activation", "[learn][stm]") {
+  // T_s = 1e-6 s: tau_stm <= 3e-6 s, so a 10 ms tick is y = dt / tau_stm
+  // >= 3333 and e^{-y} = 0 in double: after every tick x_stm = x_act. The
+  // activation is the exact linear step, x_act = 1 - e^{-n dt / tau_act}.
+  // (Found by the fuzzer: e^{-y} past exp_bounded's range was garbage.)
+  StmMap::Params p;
+  p.stm_time_scale = 1e-6;
+  StmMap m(GridShape{2, 1, 0}, p);
+  REQUIRE(m.set_novelty(0, vec({1.0, 0.25})));
+  for (int n = 1; n <= 20; ++n) {
+    REQUIRE(m.integrate(0, 0.01));
+    const Scalar rise = 1 - std::exp(-0.01 * n / 0.05);
+    REQUIRE(m.activation()[0] == Approx(rise).epsilon(1e-12));
+    REQUIRE(m.memory()[0] == Approx(rise).epsilon(1e-12));
+    REQUIRE(m.memory()[1] == Approx(0.25 * rise).epsilon(1e-12));
+  }
+  // And down again: 0.2 s after o drops to 0, x_act = x_stm = a e^{-4}.
+  const Scalar top = m.activation()[0];
+  REQUIRE(m.set_novelty(0, vec({0.0, 0.0})));
+  run(m, 0, 0.01, 20);
+  CHECK(m.memory()[0] == Approx(top * std::exp(-4.0)).epsilon(1e-12));
+  CHECK(m.memory()[1] == Approx(0.25 * top * std::exp(-4.0)).epsilon(1e-12));
+}
+
 TEST_CASE("hand-computed weight updates (3.28) and per-phase normalisation", "[learn][weights]") {
   StmMap::Params p;
   p.alpha_stm = 0.5;

@@ -35,6 +35,18 @@ struct StmCellStep {
 /// |d| beyond which the logistic of (3.26) is 0 or 1 in double: e^{-40} = 4e-18.
 inline constexpr Scalar kStmSaturatedKd = 40;
 
+/// y = dt / tau_stm beyond which the STM step's e^{-y} is taken as e^{-700}
+/// (1e-304): exp_bounded holds only for |x| <= 700, and a tick thousands of
+/// times tau_stm (a tiny stm_time_scale) would otherwise give garbage. The
+/// memory then lands on the activation, as e^{-y} = 0 would put it.
+inline constexpr Scalar kStmMaxDecayExponent = 700;
+
+/// `a < b ? a : b`, for a double or, with lanes, per lane (min2).
+inline Scalar lane_min(Scalar a, Scalar b) noexcept { return a < b ? a : b; }
+#if HURDLE_HAVE_LANES
+inline Double2 lane_min(Double2 a, Double2 b) noexcept { return min2(a, b); }
+#endif
+
 /// The STM step of stm_cells_step for one Value (a double, or a vector of
 /// doubles with Bits its same-sized vector of uint64): from e = -d' and
 /// the new activation a, memory m <- a + (m - a) e^{-y}.
@@ -63,7 +75,7 @@ inline void stm_lanes_step(const StmCellStep& c, const Scalar* a_in, Scalar* m_i
     f = 1 - (y - y2 * (((1.0 / 2 - y * (1.0 / 6)) + y2 * (1.0 / 24 - y * (1.0 / 120))) +
                        y4 * ((1.0 / 720 - y * (1.0 / 5040)) + y2 * (1.0 / 40320))));
   } else {
-    f = exp_bounded_impl<Value, Bits>(-y);
+    f = exp_bounded_impl<Value, Bits>(-lane_min(y, Value{} + kStmMaxDecayExponent));
   }
   m = a + (m - a) * f;
   std::memcpy(m_io, &m, sizeof m);
