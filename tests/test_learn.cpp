@@ -270,6 +270,38 @@ TEST_CASE("hand-computed weight updates (3.28) and per-phase normalisation", "[l
   CHECK(w[3] == Approx(0.999994).epsilon(1e-6));
 }
 
+TEST_CASE("a weight update past double's range keeps its direction (3.27-3.28)", "[learn][weights]") {
+  // Memory (0.4, 0.2), w = 0, c = 0.1: dw = alpha 0.1 (0.4, 0.2) points along
+  // (2, 1) whatever alpha is, so unit normalisation gives (2, 1) / sqrt(5).
+  // With alpha = 1e300 the squares of dw (1e597) overflow and with
+  // alpha = 1e-200 they underflow (1e-403); neither may lose the direction.
+  for (const Scalar alpha : {1e300, 1e-200}) {
+    StmMap::Params p;
+    p.alpha_stm = alpha;
+    p.cooldown = 0;
+    StmMap m(GridShape{2, 1, 0}, p);
+    set_member(m, "memory", vec({0.4, 0.2}));
+    REQUIRE(m.learn(+1));
+    CHECK(m.weights()[0] == Approx(2 / std::sqrt(5.0)).epsilon(1e-12));
+    CHECK(m.weights()[1] == Approx(1 / std::sqrt(5.0)).epsilon(1e-12));
+  }
+  // alpha = 1e300 and memory (1e10, 1): dw0 = 1e300 1e10 0.1 = 1e309 is past
+  // DBL_MAX itself; the unit vector along (1e10, 1) is (1 - 5e-21, 1e-10).
+  StmMap::Params p;
+  p.alpha_stm = 1e300;
+  p.cooldown = 0;
+  StmMap m(GridShape{2, 1, 0}, p);
+  set_member(m, "memory", vec({1e10, 1.0}));
+  REQUIRE(m.learn(-1));
+  CHECK(m.weights()[0] == Approx(-1.0).epsilon(1e-15));
+  CHECK(m.weights()[1] == Approx(-1e-10).epsilon(1e-12));
+  // Once more, from w = (-1, -1e-10): dw = 1e300 (1e10 (1 + 0.1), 1 (1e-10 + 0.1)),
+  // w + dw = (1.1e310, 1.000000001e299): along (1, 9.09090910e-12).
+  REQUIRE(m.learn(+1));
+  CHECK(m.weights()[0] == Approx(1.0).epsilon(1e-15));
+  CHECK(m.weights()[1] == Approx((0.1 + 1e-10) / 1.1e10).epsilon(1e-12));
+}
+
 TEST_CASE("weight norm range: the floor keeps one-shot learning - the cap lets repeated signals grow w_j",
           "[learn][weights]") {
   StmMap::Params p;

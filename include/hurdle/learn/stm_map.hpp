@@ -3,8 +3,11 @@
 /// The dissertation's short-term-memory learning map: activation and STM cells, the learned weight map and the output bl.
 #pragma once
 
+#include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "hurdle/detail/bits.hpp"
@@ -129,6 +132,7 @@ class StmMap {
         act_(Vector::Zero(shape_.cells())),
         stm_(Vector::Zero(shape_.cells())),
         w_(Vector::Zero(shape_.cells())),
+        previous_w_(Vector::Zero(shape_.cells())),
         live_blocks_((shape_.cells() + kBlock - 1) / kBlock, 0),
         work_(Matrix::Zero((shape_.cells() + kBlock - 1) / kBlock * kBlock, 4)) {}
 
@@ -238,7 +242,9 @@ class StmMap {
   /// (|w_ij| + c) alpha_stm for every cell, then rescales each phase's
   /// weight vector over its n_s sensors into [min_weight_norm,
   /// max_weight_norm] (by default to unit norm; an all-zero vector is left
-  /// at zero), and starts the cool-down.
+  /// at zero), and starts the cool-down. A phase whose update or norm
+  /// leaves double's range (a huge alpha_stm or memory) is redone with
+  /// scaled terms, so w_j keeps the update's direction and stays finite.
   /// @param delta  +1 "paw placement" (lengthen the stride), -1 "paw
   ///               extension" (shorten it)
   /// @return false, changing nothing, for delta not +-1 or during the
@@ -246,10 +252,18 @@ class StmMap {
   [[nodiscard]] bool learn(int delta) noexcept {
     if ((delta != 1 && delta != -1) || cooldown_left_ > 0) return false;
     const Scalar step = static_cast<Scalar>(delta) * params_.alpha_stm;
+    previous_w_ = w_;
     w_.array() += step * stm_.array() * (w_.array().abs() + params_.c);
     for (Index j = 0; j < shape_.phases; ++j) {
       auto wj = w_.segment(j * shape_.sensors, shape_.sensors);
       const Scalar norm = wj.norm();
+      // A norm that is not a finite positive number, with a w_j that is not
+      // all zero, means that dw or its squares left double's range (a huge
+      // alpha_stm or memory, or a tiny one): that phase is redone scaled.
+      if (!(norm > 0 && norm <= std::numeric_limits<Scalar>::max()) && !(wj.array() == 0).all()) {
+        learn_phase_scaled(j, step);
+        continue;
+      }
       if (norm > 0 && norm < params_.min_weight_norm) wj *= params_.min_weight_norm / norm;
       if (norm > params_.max_weight_norm) wj *= params_.max_weight_norm / norm;
     }
@@ -303,6 +317,51 @@ class StmMap {
   // Cells advanced together by integrate() (detail::stm_cells_step).
   static constexpr Index kBlock = 4;
 
+  /// learn()'s update and rescaling of phase j from previous_w_, with every
+  /// term carried as a value times 2^E (E the largest exponent among them),
+  /// so nothing overflows or underflows to 0; the result is then rescaled
+  /// into [min_weight_norm, max_weight_norm] from the scaled norm, or
+  /// unscaled when it lies inside (then it is representable).
+  void learn_phase_scaled(Index j, Scalar step) noexcept {
+    const Index n = shape_.sensors;
+    const Index first = j * n;
+    const auto exponent = [](Scalar v) { return v == 0 ? INT_MIN / 4 : std::ilogb(v); };
+    // dw_i = step m_i (|w_i| + c) = a' m'_i q'_i 2^{e_t}, with a', m'_i,
+    // q'_i scaled by powers of two (exactly) to below 2, 2 and 4: |dw'_i| < 16.
+    Scalar largest_w = 0;
+    Scalar largest_m = 0;
+    for (Index i = 0; i < n; ++i) {
+      largest_w = std::max(largest_w, std::abs(previous_w_[first + i]));
+      largest_m = std::max(largest_m, std::abs(stm_[first + i]));
+    }
+    const int e_a = exponent(step);
+    const int e_m = largest_m == 0 ? 0 : exponent(largest_m);
+    const int e_q = exponent(std::max(largest_w, params_.c));
+    const int e_t = e_a + e_m + e_q;
+    const int e = std::max(e_t, exponent(largest_w));
+    Scalar* w = w_.data() + first;
+    for (Index i = 0; i < n; ++i) {
+      const Scalar old = previous_w_[first + i];
+      const Scalar q = std::ldexp(std::abs(old), -e_q) + std::ldexp(params_.c, -e_q);
+      const Scalar dw = std::ldexp(step, -e_a) * std::ldexp(stm_[first + i], -e_m) * q;
+      w[i] = std::ldexp(old, -e) + std::ldexp(dw, e_t - e);
+    }
+    auto wj = w_.segment(first, n);
+    const Scalar scaled_norm = wj.norm();  // |w_i| < 2 + 16: no overflow
+    if (!(scaled_norm > 0)) {
+      wj.setZero();  // the update cancelled w_j
+      return;
+    }
+    const Scalar norm = std::ldexp(scaled_norm, e);  // may be 0 or inf: compared only
+    if (norm < params_.min_weight_norm) {
+      wj *= params_.min_weight_norm / scaled_norm;
+    } else if (norm > params_.max_weight_norm) {
+      wj *= params_.max_weight_norm / scaled_norm;
+    } else {
+      for (Index i = 0; i < n; ++i) w[i] = std::ldexp(w[i], e);
+    }
+  }
+
   void cache_decays(Scalar dt) noexcept {
     cached_dt_ = dt;
     act_decay_ = std::exp(-dt / params_.tau_act);
@@ -340,6 +399,7 @@ class StmMap {
   Vector act_;   // x_act
   Vector stm_;   // x_stm
   Vector w_;
+  Vector previous_w_;  // learn()'s copy of w before the update (workspace, not state)
   Scalar bl_ = 0;
   Scalar cooldown_left_ = 0;
   // e^{-dt/tau} of the linear cells, recomputed only when dt changes.
