@@ -302,6 +302,30 @@ TEST_CASE("a weight update past double's range keeps its direction (3.27-3.28)",
   CHECK(m.weights()[1] == Approx((0.1 + 1e-10) / 1.1e10).epsilon(1e-12));
 }
 
+TEST_CASE("s_j and bl saturate at DBL_MAX instead of overflowing (3.29-3.30)", "[learn][stm]") {
+  // w = (0.6, 0.8), memories 1.5e308: s = 0.6 1.5e308 + 0.8 1.5e308 = 2.1e308
+  // is past DBL_MAX = 1.797e308, so s saturates there, and one 1 ms tick
+  // from bl = 0 with tau_bl = 0.2 s gives bl = DBL_MAX (1 - e^{-0.005}).
+  const Scalar largest = std::numeric_limits<Scalar>::max();
+  StmMap m(GridShape{2, 1, 0}, StmMap::Params{});
+  set_member(m, "weights", vec({0.6, 0.8}));
+  set_member(m, "memory", vec({1.5e308, 1.5e308}));
+  CHECK(m.synapse(0) == largest);
+  REQUIRE(m.integrate(0, 1e-3));
+  const Scalar e = std::exp(-0.005);
+  CHECK(m.output() == Approx(largest * (1 - e)).epsilon(1e-12));
+  // From bl = -DBL_MAX, bl - s = -2 DBL_MAX overflows; the step is still
+  // s (1 - e) + bl e = DBL_MAX (1 - 2 e) = -0.990025 DBL_MAX.
+  m.visit_state([&](const char* name, auto& member) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Scalar>) {
+      if (std::string(name) == "bl") member = -largest;
+    }
+  });
+  set_member(m, "memory", vec({1.5e308, 1.5e308}));
+  REQUIRE(m.integrate(0, 1e-3));
+  CHECK(m.output() == Approx(largest * (1 - 2 * e)).epsilon(1e-12));
+}
+
 TEST_CASE("weight norm range: the floor keeps one-shot learning - the cap lets repeated signals grow w_j",
           "[learn][weights]") {
   StmMap::Params p;

@@ -233,7 +233,8 @@ class StmMap {
         }
       }
     }
-    bl_ = s + (bl_ - s) * bl_decay_;
+    const Scalar next_bl = s + (bl_ - s) * bl_decay_;
+    bl_ = std::abs(next_bl) <= kLargest ? next_bl : saturated_blend(s);
     cooldown_left_ = cooldown_left_ > dt ? cooldown_left_ - dt : Scalar(0);
     return true;
   }
@@ -274,9 +275,11 @@ class StmMap {
   /// bl of (3.30): the stride-length change, to be amplified by k_bl.
   Scalar output() const noexcept { return bl_; }
   /// s_j of (3.29) for the present memory, j in [0, n_p).
+  /// Saturates at +-DBL_MAX where the sum would overflow (huge memories).
   Scalar synapse(Index j) const noexcept {
     const Index n = shape_.sensors;
-    return w_.segment(j * n, n).dot(stm_.segment(j * n, n).cwiseAbs());
+    const Scalar s = w_.segment(j * n, n).dot(stm_.segment(j * n, n).cwiseAbs());
+    return std::abs(s) <= kLargest ? s : saturated_synapse(j);
   }
   /// w per cell (flat cell index); each phase's block is zero or has a norm
   /// in [min_weight_norm, max_weight_norm] (1 by default).
@@ -325,7 +328,6 @@ class StmMap {
   void learn_phase_scaled(Index j, Scalar step) noexcept {
     const Index n = shape_.sensors;
     const Index first = j * n;
-    const auto exponent = [](Scalar v) { return v == 0 ? INT_MIN / 4 : std::ilogb(v); };
     // dw_i = step m_i (|w_i| + c) = a' m'_i q'_i 2^{e_t}, with a', m'_i,
     // q'_i scaled by powers of two (exactly) to below 2, 2 and 4: |dw'_i| < 16.
     Scalar largest_w = 0;
@@ -360,6 +362,37 @@ class StmMap {
     } else {
       for (Index i = 0; i < n; ++i) w[i] = std::ldexp(w[i], e);
     }
+  }
+
+  static constexpr Scalar kLargest = std::numeric_limits<Scalar>::max();
+
+  // ilogb, with 0 below every exponent of a nonzero double.
+  static int exponent(Scalar v) noexcept { return v == 0 ? INT_MIN / 4 : std::ilogb(v); }
+
+  /// synapse(j) when the plain sum overflowed: each product w_i |x_stm_i| as
+  /// a value below 4 times 2^{e_w + e_m}, summed, then clamped to +-DBL_MAX.
+  Scalar saturated_synapse(Index j) const noexcept {
+    const Index n = shape_.sensors;
+    const Scalar* w = w_.data() + j * n;
+    const Scalar* m = stm_.data() + j * n;
+    Scalar largest_w = 0;
+    Scalar largest_m = 0;
+    for (Index i = 0; i < n; ++i) {
+      largest_w = std::max(largest_w, std::abs(w[i]));
+      largest_m = std::max(largest_m, std::abs(m[i]));
+    }
+    const int e_w = exponent(largest_w);
+    const int e_m = exponent(largest_m);
+    Scalar sum = 0;
+    for (Index i = 0; i < n; ++i) sum += std::ldexp(w[i], -e_w) * std::ldexp(std::abs(m[i]), -e_m);
+    return std::clamp(std::ldexp(sum, e_w + e_m), -kLargest, kLargest);
+  }
+
+  /// bl's step towards s when bl - s overflowed (bl and s of opposite signs
+  /// near DBL_MAX): the same convex combination, s (1 - e) + bl e, in halves.
+  Scalar saturated_blend(Scalar s) const noexcept {
+    const Scalar half = 0.5 * s * (1 - bl_decay_) + 0.5 * bl_ * bl_decay_;
+    return std::clamp(2 * half, -kLargest, kLargest);
   }
 
   void cache_decays(Scalar dt) noexcept {
