@@ -15,7 +15,9 @@ inline int eigen_assert_failures = 0;
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
+#include <optional>
 #include <random>
 #include <string>
 #include <type_traits>
@@ -749,4 +751,55 @@ TEST_CASE("detail::exp_bounded is within 1 ulp of std::exp", "[learn][stm]") {
   int unequal = 0;
   for (std::size_t k = 0; k < x.size(); ++k) unequal += y[k] == hurdle::detail::exp_bounded(x[k]) ? 0 : 1;
   CHECK(unequal == 0);
+}
+
+TEST_CASE("every accepted extreme parameter keeps the whole map finite", "[learn][config]") {
+  // Each Scalar parameter in turn at a value from the far ends of double's
+  // range; a construction that is refused is the right answer, one that is
+  // accepted must keep every state member finite through detections of 1
+  // and 1e300, ticks of 0.5 ms to 50 ms and learning signals of both signs.
+  // (The fuzzer found stm_time_scale = 1e-6 and alpha_stm = 1e300 breaking
+  // it; this sweeps their neighbours deterministically.)
+  const Scalar values[] = {std::numeric_limits<Scalar>::denorm_min(), 1e-300, 1e-6, 1e6, 1e300,
+                           std::numeric_limits<Scalar>::max()};
+  Scalar StmMap::Params::*const fields[] = {
+      &StmMap::Params::tau_act,         &StmMap::Params::tau_bl,          &StmMap::Params::stm_time_scale,
+      &StmMap::Params::stm_tau_rise,    &StmMap::Params::stm_tau_decay,   &StmMap::Params::stm_steepness,
+      &StmMap::Params::alpha_stm,       &StmMap::Params::c,               &StmMap::Params::min_weight_norm,
+      &StmMap::Params::max_weight_norm, &StmMap::Params::cooldown,        &StmMap::Params::memory_floor};
+  int accepted = 0;
+  for (std::size_t f = 0; f < std::size(fields); ++f) {
+    for (const Scalar value : values) {
+      StmMap::Params p;
+      p.*fields[f] = value;
+      std::optional<StmMap> made;
+      try {
+        made.emplace(GridShape{3, 4, 0}, p);
+      } catch (const hurdle::ConfigError&) {
+        continue;
+      }
+      ++accepted;
+      StmMap& m = *made;
+      bool finite = true;
+      const auto check = [&](const char*, const auto& member) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Vector>) {
+          finite = finite && member.allFinite();
+        } else if constexpr (std::is_floating_point_v<std::decay_t<decltype(member)>>) {
+          finite = finite && std::isfinite(member);
+        }
+      };
+      for (int n = 0; n < 400 && finite; ++n) {
+        const Index j = n % 4;
+        const Scalar o = n % 50 < 25 ? 1.0 : 1e300;
+        REQUIRE(m.set_novelty(j, vec({o, 0.5 * o, n % 3 == 0 ? o : 0.0})));
+        REQUIRE(m.integrate(j, n % 7 == 0 ? 0.05 : 5e-4 * (1 + n % 5)));
+        if (n % 40 == 39) (void)m.learn(n % 80 == 39 ? +1 : -1);
+        m.visit_state(check);
+      }
+      INFO("parameter " << f << " = " << value);
+      CHECK(finite);
+    }
+  }
+  INFO(accepted << " of 72 accepted");
+  CHECK(accepted > 40);  // most of them are legal values
 }
