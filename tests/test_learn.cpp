@@ -304,6 +304,27 @@ TEST_CASE("a weight update past double's range keeps its direction (3.27-3.28)",
   CHECK(m.weights()[1] == Approx((0.1 + 1e-10) / 1.1e10).epsilon(1e-12));
 }
 
+TEST_CASE("a weight norm range at DBL_MAX rescales without overflowing", "[learn][weights]") {
+  // min = max weight norm = DBL_MAX: after a signal on memory (0.4, 0.2)
+  // w_0 must be DBL_MAX (2, 1) / sqrt(5); the factor DBL_MAX / ||dw||
+  // (||dw|| = 0.0224 with alpha 5, c 0.1: dw = 0.5 (0.4, 0.2)) is past DBL_MAX.
+  const Scalar largest = std::numeric_limits<Scalar>::max();
+  StmMap::Params p;
+  p.min_weight_norm = p.max_weight_norm = largest;
+  p.cooldown = 0;
+  StmMap m(GridShape{2, 1, 0}, p);
+  set_member(m, "memory", vec({0.4, 0.2}));
+  REQUIRE(m.learn(+1));
+  CHECK(m.weights()[0] == Approx(largest / std::sqrt(5.0) * 2).epsilon(1e-12));
+  CHECK(m.weights()[1] == Approx(largest / std::sqrt(5.0)).epsilon(1e-12));
+  // A second signal: dw_i = 5 m_i (|w_i| + c) = (2 w_0, w_1) to 1e-308, so
+  // w + dw = (3 w_0, 2 w_1), along (6, 2): (3, 1) / sqrt(10) at norm DBL_MAX,
+  // though w + dw itself (2.7 DBL_MAX) overflows.
+  REQUIRE(m.learn(+1));
+  CHECK(m.weights()[0] == Approx(largest / std::sqrt(10.0) * 3).epsilon(1e-12));
+  CHECK(m.weights()[1] == Approx(largest / std::sqrt(10.0)).epsilon(1e-12));
+}
+
 TEST_CASE("s_j and bl saturate at DBL_MAX instead of overflowing (3.29-3.30)", "[learn][stm]") {
   // w = (0.6, 0.8), memories 1.5e308: s = 0.6 1.5e308 + 0.8 1.5e308 = 2.1e308
   // is past DBL_MAX = 1.797e308, so s saturates there, and one 1 ms tick

@@ -125,6 +125,30 @@ TEST_CASE("Detections: |g d| above th passes with its sign - nearer surfaces are
   CHECK(both.detections()(1) == Approx((0.5 + std::exp(-4.5)) * -0.3).margin(1e-9));
 }
 
+TEST_CASE("Detections saturate at DBL_MAX - a huge gain times an error is not an infinity", "[novelty][detection]") {
+  // g fixed at DBL_MAX (min = initial = max), the model at 0, so o = DBL_MAX d:
+  // d = 2 and -3 are past double's range and saturate, d = 0.5 is exact.
+  // Three cells: the first pair takes the two-lane path, the third the scalar one.
+  using Stage = DetectionStage<Lms, ConstantRate, GaussianGain>;
+  const Scalar largest = std::numeric_limits<Scalar>::max();
+  Stage::Params params;
+  params.predictor.fixed_rate = 1e-12;
+  params.threshold = 0.1;
+  params.gain.bounds.max_gain = params.gain.bounds.initial_gain = params.gain.bounds.min_gain = largest;
+  Stage stage(GridShape{3, 1, 0}, params);
+  Vector u = Vector::Ones(1), y(3);
+  y << 2.0, 0.5, -3.0;
+  REQUIRE(stage.update(0, u, y) == DetectionStatus::ok);
+  CHECK(stage.detections()(0) == largest);
+  CHECK(stage.detections()(1) == 0.5 * largest);
+  CHECK(stage.detections()(2) == -largest);
+  y << -3.0, 2.0, 4.0;
+  REQUIRE(stage.update(0, u, y) == DetectionStatus::ok);
+  CHECK(stage.detections()(0) == -largest);
+  CHECK(stage.detections()(1) == largest);
+  CHECK(stage.detections()(2) == largest);
+}
+
 TEST_CASE("The detection stage rejects non-finite samples and leaves its state alone", "[novelty][detection]") {
   using Stage = DetectionStage<Lms, ConfidenceRate, GaussianGain>;
   Stage stage(GridShape{2, 2, 1}, Stage::Params{});

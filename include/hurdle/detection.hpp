@@ -150,8 +150,11 @@ class DetectionStage {
     detail::for_leftover(i, n, [&](Index k) { d[k] = y[k] - h[k]; });
   }
 
+  static constexpr Scalar kLargest = std::numeric_limits<Scalar>::max();
+
   /// o = g d where |g d| > th (and g d < 0 under Polarity::nearer) once the
-  /// phase is warm, else 0 (Eq. 3.21), over n cells.
+  /// phase is warm, else 0 (Eq. 3.21), over n cells; g d saturates at
+  /// +-DBL_MAX.
   void apply_threshold(Index n, bool warm, const Scalar* g, const Scalar* d, Scalar* o) const noexcept {
     const bool both = params_.polarity == Polarity::both;
     const Scalar th = params_.threshold;
@@ -163,14 +166,20 @@ class DetectionStage {
     const Double2 limit = {th, th};
     const detail::Mask2 pass = {warm ? -1 : 0, warm ? -1 : 0};
     const detail::Mask2 any_sign = {both ? -1 : 0, both ? -1 : 0};
+    const Double2 largest = {kLargest, kLargest};
     for (; i + 2 <= n; i += 2) {
-      const Double2 scaled = detail::load2(g + i) * detail::load2(d + i);
+      // g d saturated at +-DBL_MAX (a NaN passes): a huge gain times an
+      // error must not put an infinity into the detections.
+      const Double2 scaled =
+          detail::max2(-largest, detail::min2(largest, detail::load2(g + i) * detail::load2(d + i)));
       const detail::Mask2 keep = pass & (any_sign | (scaled < zero)) & (detail::abs2(scaled) > limit);
       detail::store2(o + i, detail::keep2(keep, scaled));
     }
 #endif
     detail::for_leftover(i, n, [&](Index k) {
-      const Scalar scaled = g[k] * d[k];
+      const Scalar product = g[k] * d[k];
+      const Scalar upper = kLargest < product ? kLargest : product;
+      const Scalar scaled = -kLargest > upper ? -kLargest : upper;
       const bool signed_ok = both || scaled < 0.0;
       o[k] = warm && signed_ok && std::abs(scaled) > th ? scaled : 0.0;
     });

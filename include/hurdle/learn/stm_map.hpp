@@ -265,8 +265,8 @@ class StmMap {
         learn_phase_scaled(j, step);
         continue;
       }
-      if (norm > 0 && norm < params_.min_weight_norm) wj *= params_.min_weight_norm / norm;
-      if (norm > params_.max_weight_norm) wj *= params_.max_weight_norm / norm;
+      if (norm > 0 && norm < params_.min_weight_norm) rescale(wj, norm, params_.min_weight_norm);
+      if (norm > params_.max_weight_norm) rescale(wj, norm, params_.max_weight_norm);
     }
     cooldown_left_ = params_.cooldown;
     return true;
@@ -356,15 +356,27 @@ class StmMap {
     }
     const Scalar norm = std::ldexp(scaled_norm, e);  // may be 0 or inf: compared only
     if (norm < params_.min_weight_norm) {
-      wj *= params_.min_weight_norm / scaled_norm;
+      rescale(wj, scaled_norm, params_.min_weight_norm);
     } else if (norm > params_.max_weight_norm) {
-      wj *= params_.max_weight_norm / scaled_norm;
+      rescale(wj, scaled_norm, params_.max_weight_norm);
     } else {
       for (Index i = 0; i < n; ++i) w[i] = std::ldexp(w[i], e);
     }
   }
 
   static constexpr Scalar kLargest = std::numeric_limits<Scalar>::max();
+
+  /// w_j *= target / norm, or, where that factor overflows (a norm far
+  /// below a huge min_weight_norm), the unit vector times target.
+  template <class Segment>
+  static void rescale(Segment&& wj, Scalar norm, Scalar target) noexcept {
+    const Scalar factor = target / norm;
+    if (factor <= kLargest) {
+      wj *= factor;
+    } else {
+      wj = (wj / norm) * target;
+    }
+  }
 
   // ilogb, with 0 below every exponent of a nonzero double.
   static int exponent(Scalar v) noexcept { return v == 0 ? INT_MIN / 4 : std::ilogb(v); }
