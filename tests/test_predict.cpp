@@ -290,6 +290,46 @@ TEST_CASE("Under strong forgetting the regulariser keeps P near 1 / delta where 
   CHECK(h(0) == hurdle_test::Approx(0.5).margin(1e-9));
 }
 
+TEST_CASE("NLMS and Newton cap a rate at 1.5: a huge rate leaves -0.5 of the error, not a divergence",
+          "[predict][nlms][newton]") {
+  // NLMS, epsilon 1e-12: one step with rate mu removes the fraction
+  // mu ||u||^2 / (epsilon + ||u||^2) = mu of d at u. With mu = 1e300 (a
+  // ConstantRate scale of 1e300) capped at 1.5, h goes from 0 to 1.5 y, and
+  // each further step leaves -0.5 of the error: 0.5^60 of it after 60.
+  const GridShape shape{1, 1, 2};
+  Vector u(3), y(1), h(1);
+  u << 1.0, 0.5, -2.0;
+  y << 0.6;
+  Nlms::Params nl;
+  nl.epsilon = 1e-12;
+  Nlms nlms(shape, nl);
+  one_iteration(nlms, 0, u, y, 1e300);
+  nlms.predict(0, u, h);
+  CHECK(h(0) == Approx(1.5 * 0.6).margin(1e-9));
+  for (int n = 0; n < 60; ++n) one_iteration(nlms, 0, u, y, 1e300);
+  CHECK(nlms.weights().allFinite());
+  nlms.predict(0, u, h);
+  CHECK(h(0) == Approx(0.6).margin(1e-12));
+
+  // Newton from P = p0 I, lambda = 0.5, no regulariser: after observe,
+  // u^T P u = q / (lambda + q) with q = p0 ||u||^2 = 5.25e6, so the capped
+  // step removes 1.5 q / (0.5 + q) of d: h = 0.6 * 1.5 * 5.25e6 / (5.25e6 + 0.5).
+  // At the repeated u, u^T P u tends to 1 - lambda: 0.75 of d per step.
+  Newton::Params nw;
+  nw.forgetting = 0.5;
+  nw.regularization = 0.0;
+  nw.initial_inverse = 1e6;
+  nw.max_rate = 1e300;
+  Newton newton(shape, nw);
+  one_iteration(newton, 0, u, y, 1e300);
+  newton.predict(0, u, h);
+  CHECK(h(0) == Approx(0.6 * 1.5 * 5.25e6 / (5.25e6 + 0.5)).epsilon(1e-12));
+  for (int n = 0; n < 200; ++n) one_iteration(newton, 0, u, y, 1e300);
+  CHECK(newton.weights().allFinite());
+  newton.predict(0, u, h);
+  CHECK(h(0) == Approx(0.6).margin(1e-9));
+}
+
 TEST_CASE("NLMS with step 1 removes the whole error at the current input", "[predict][nlms]") {
   const GridShape shape{2, 1, 3};
   Nlms::Params params;

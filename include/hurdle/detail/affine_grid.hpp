@@ -53,6 +53,12 @@ inline void rate_times_error(Index n, const Scalar* mu, const Scalar* d, Scalar*
   for_leftover(i, n, [&](Index c) { step[c] = mu[c] * d[c]; });
 }
 
+/// The largest fraction of an error at the current input that one step of
+/// an LMS, NLMS or Newton predictor may remove: inside (0, 2), where a step
+/// shrinks that error, with a margin. Rates above it (a huge rate schedule
+/// scale or eta) are capped, so a step cannot diverge.
+inline constexpr Scalar kMaxStepFraction = 1.5;
+
 /// step = min(mu, cap) .* d over a phase's n cells: rate_times_error with
 /// each rate capped (std::min's comparison, so a rate below the cap is used
 /// as it is and its step is mu d to the bit).

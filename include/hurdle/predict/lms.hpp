@@ -85,7 +85,7 @@ class Lms {
   /// calibration ones have eta ||u||^2 ~ 1 / rate_divisor (0.8 by default;
   /// the ODE example's walks reach 1.03), where the cap is inactive.
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
-    const Scalar cap = 1.5 / u.squaredNorm();  // u(0) = 1, so ||u|| >= 1
+    const Scalar cap = detail::kMaxStepFraction / u.squaredNorm();  // u(0) = 1, so ||u|| >= 1
     // Below the cap the steps are mu d to the bit. Two cells at a time, as
     // the other per-phase loops, so -O2 gets the same vector code as -O3.
     detail::capped_rate_times_error(shape_.sensors, mu.data(), d.data(), cap, step_.data());

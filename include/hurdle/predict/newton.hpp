@@ -98,7 +98,10 @@ class Newton {
       gain_input_ = u;
       gain_phase_ = j;
     }
-    detail::rate_times_error(shape_.sensors, mu.data(), d.data(), step_.data());
+    // The step removes the fraction mu u^T P u / (lambda + u^T P u) < mu of
+    // d, so rates are capped at detail::kMaxStepFraction (inactive for
+    // mu <= eta = 1, the default); a huge max_rate or schedule scale diverged.
+    detail::capped_rate_times_error(shape_.sensors, mu.data(), d.data(), detail::kMaxStepFraction, step_.data());
     detail::affine_step(weights_, shape_.sensors, j, gain_, step_);
   }
 

@@ -3,6 +3,8 @@
 /// Normalised LMS predictor: the LMS step scaled by 1 / ||u||^2 (beyond the dissertation).
 #pragma once
 
+#include <algorithm>
+
 #include <cmath>
 
 #include "hurdle/detail/affine_grid.hpp"
@@ -44,7 +46,9 @@ class Nlms {
 
   void learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     const Scalar denom = params_.epsilon + u.squaredNorm();
-    for (Index i = 0; i < shape_.sensors; ++i) step_(i) = mu(i) * d(i) / denom;
+    // mu capped (a ConstantRate scale can push it past step): the fraction
+    // of d removed, mu ||u||^2 / (epsilon + ||u||^2) < mu, stays below 1.5.
+    for (Index i = 0; i < shape_.sensors; ++i) step_(i) = std::min(mu(i), detail::kMaxStepFraction) * d(i) / denom;
     detail::affine_step(weights_, shape_.sensors, j, u, step_);
   }
 
