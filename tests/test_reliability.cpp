@@ -678,18 +678,24 @@ TEST_CASE("every parameter is checked at construction, naming it and its bound",
     policy_rejects<Nlms>([](Nlms::Params& p) { p.step = kNaN; }, "step", "(0, 2)");
     policy_rejects<Nlms>([](Nlms::Params& p) { p.epsilon = 0; }, "epsilon", "> 0");
     policy_rejects<Nlms>([](Nlms::Params& p) { p.epsilon = kInf; }, "epsilon", "finite");
-    policy_rejects<Newton>([](Newton::Params& p) { p.forgetting = 0; }, "forgetting", "(0, 1]");
-    policy_rejects<Newton>([](Newton::Params& p) { p.forgetting = kNaN; }, "forgetting", "(0, 1]");
-    policy_rejects<Newton>([](Newton::Params& p) { p.initial_inverse = 0; }, "initial_inverse", "> 0");
+    policy_rejects<Newton>([](Newton::Params& p) { p.forgetting = 0; }, "forgetting", "[1e-6, 1]");
+    policy_rejects<Newton>([](Newton::Params& p) { p.forgetting = 1e-7; }, "forgetting", "[1e-6, 1]");
+    policy_rejects<Newton>([](Newton::Params& p) { p.forgetting = kNaN; }, "forgetting", "[1e-6, 1]");
+    policy_rejects<Newton>([](Newton::Params& p) { p.initial_inverse = 0; }, "initial_inverse", "(0, 1e12]");
+    policy_rejects<Newton>([](Newton::Params& p) { p.initial_inverse = 2e12; }, "initial_inverse", "(0, 1e12]");
     policy_rejects<Newton>([](Newton::Params& p) { p.initial_inverse = kInf; }, "initial_inverse", "finite");
-    policy_rejects<Newton>([](Newton::Params& p) { p.regularization = -1; }, "regularization", ">= 0");
+    policy_rejects<Newton>([](Newton::Params& p) { p.regularization = -1; }, "regularization", "[0, 1e12]");
+    policy_rejects<Newton>([](Newton::Params& p) { p.regularization = 2e12; }, "regularization", "[0, 1e12]");
     policy_rejects<Newton>([](Newton::Params& p) { p.regularization = kInf; }, "regularization", "finite");
     policy_rejects<Newton>([](Newton::Params& p) { p.max_rate = 0; }, "max_rate", "> 0");
     policy_rejects<Newton>([](Newton::Params& p) { p.max_rate = kInf; }, "max_rate", "finite");
-    policy_rejects<Rls>([](Rls::Params& p) { p.min_forgetting = 1.5; }, "min_forgetting", "(0, 1]");
-    policy_rejects<Rls>([](Rls::Params& p) { p.initial_inverse = kNaN; }, "initial_inverse", "> 0");
+    policy_rejects<Rls>([](Rls::Params& p) { p.min_forgetting = 1.5; }, "min_forgetting", "[1e-6, 1]");
+    policy_rejects<Rls>([](Rls::Params& p) { p.min_forgetting = 1e-300; }, "min_forgetting", "[1e-6, 1]");
+    policy_rejects<Rls>([](Rls::Params& p) { p.initial_inverse = kNaN; }, "initial_inverse", "(0, 1e12]");
+    policy_rejects<Rls>([](Rls::Params& p) { p.initial_inverse = 1e300; }, "initial_inverse", "(0, 1e12]");
     policy_rejects<Rls>([](Rls::Params& p) { p.initial_inverse = kInf; }, "initial_inverse", "finite");
     policy_rejects<Rls>([](Rls::Params& p) { p.regularization = kInf; }, "regularization", "finite");
+    policy_rejects<Rls>([](Rls::Params& p) { p.regularization = 1.7e308; }, "regularization", "[0, 1e12]");
   }
   SECTION("rate schedules") {
     policy_rejects<ConstantRate>([](ConstantRate::Params& p) { p.scale = 0; }, "scale", "> 0");

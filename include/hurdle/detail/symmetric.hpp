@@ -98,6 +98,17 @@ std::pair<Scalar, Scalar> forget_add_regularise(Block&& p, ConstVectorView u, Sc
   return {denom, beta};
 }
 
+/// Smallest forgetting factor of Newton and Rls. Below it P_j grows by
+/// 1 / lambda per update in the directions the data leave unexcited and
+/// overflows within strides: a sweep of extreme parameters (every policy,
+/// 6000 ticks) broke at lambda = 1e-12 and held at 1e-6.
+inline constexpr Scalar kMinForgetting = 1e-6;
+/// Largest initial_inverse p0 and regularization delta of Newton and Rls:
+/// the rank-1 updates form g g^T with g ~ p0 u, and the regulariser rho
+/// ~ delta / lambda^(n-1); the same sweep broke at p0 = 1e300 and delta =
+/// DBL_MAX and held at 1e12 for both.
+inline constexpr Scalar kMaxInverseScale = 1e12;
+
 /// The rho that keeps the floor at delta: coordinate k gets rho once every n
 /// updates and decays by lambda in between, so just before its next turn it
 /// holds rho lambda^(n-1) / (1 - lambda^n); setting that to delta gives

@@ -29,14 +29,14 @@ namespace hurdle {
 class Newton {
  public:
   struct Params {
-    /// lambda in (0, 1]: weight of the previous Hessian; the memory is about
+    /// lambda in [1e-6, 1] (detail::kMinForgetting): weight of the previous Hessian; the memory is about
     /// 1 / (1 - lambda) strides, 1 = no forgetting. For inputs that repeat
     /// every stride a full step (mu = 1) removes the fraction 1 - lambda of
     /// an error, so 0.5 lets the rate schedule readapt within ~12 strides.
     Scalar forgetting = 0.5;
-    /// P_j at start, p0 I (H_j = I / p0), > 0.
+    /// P_j at start, p0 I (H_j = I / p0), in (0, 1e12] (detail::kMaxInverseScale).
     Scalar initial_inverse = 1e3;
-    /// delta >= 0: floor that H_j is kept near under forgetting (cycling
+    /// delta in [0, 1e12]: floor that H_j is kept near under forgetting (cycling
     /// rank-1 term, detail::regulariser_size); bounds P_j by about 1/delta.
     Scalar regularization = 1e-3;
     /// eta, the largest rate, > 0 (the dissertation: 1).
@@ -45,12 +45,12 @@ class Newton {
 
   Newton(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
     detail::check_shape(shape, "Newton");
-    detail::require(params.forgetting > 0.0 && params.forgetting <= 1.0, "Newton", "forgetting", "in (0, 1]",
-                    params.forgetting);
-    detail::require(params.initial_inverse > 0.0 && std::isfinite(params.initial_inverse), "Newton",
-                    "initial_inverse", "> 0 and finite", params.initial_inverse);
-    detail::require(params.regularization >= 0.0 && std::isfinite(params.regularization), "Newton",
-                    "regularization", ">= 0 and finite", params.regularization);
+    detail::require(params.forgetting >= detail::kMinForgetting && params.forgetting <= 1.0, "Newton", "forgetting",
+                    "in [1e-6, 1]", params.forgetting);
+    detail::require(params.initial_inverse > 0.0 && params.initial_inverse <= detail::kMaxInverseScale, "Newton",
+                    "initial_inverse", "in (0, 1e12] (finite)", params.initial_inverse);
+    detail::require(params.regularization >= 0.0 && params.regularization <= detail::kMaxInverseScale, "Newton",
+                    "regularization", "in [0, 1e12] (finite)", params.regularization);
     detail::require(params.max_rate > 0.0 && std::isfinite(params.max_rate), "Newton", "max_rate",
                     "> 0 and finite", params.max_rate);
     const Index n = shape.inputs();

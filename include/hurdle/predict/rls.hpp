@@ -26,20 +26,20 @@ namespace hurdle {
 class Rls {
  public:
   struct Params {
-    /// Forgetting factor used when the schedule asks for the full rate, in (0, 1].
+    /// Forgetting factor used when the schedule asks for the full rate, in [1e-6, 1].
     Scalar min_forgetting = 0.8;
-    Scalar initial_inverse = 1e3;  ///< P_j at start, p0 I, > 0
-    Scalar regularization = 1e-3;  ///< delta >= 0, as in Newton::Params
+    Scalar initial_inverse = 1e3;  ///< P_j at start, p0 I, in (0, 1e12], as in Newton::Params
+    Scalar regularization = 1e-3;  ///< delta in [0, 1e12], as in Newton::Params
   };
 
   Rls(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
     detail::check_shape(shape, "Rls");
-    detail::require(params.min_forgetting > 0.0 && params.min_forgetting <= 1.0, "Rls", "min_forgetting",
-                    "in (0, 1]", params.min_forgetting);
-    detail::require(params.initial_inverse > 0.0 && std::isfinite(params.initial_inverse), "Rls", "initial_inverse",
-                    "> 0 and finite", params.initial_inverse);
-    detail::require(params.regularization >= 0.0 && std::isfinite(params.regularization), "Rls", "regularization",
-                    ">= 0 and finite", params.regularization);
+    detail::require(params.min_forgetting >= detail::kMinForgetting && params.min_forgetting <= 1.0, "Rls",
+                    "min_forgetting", "in [1e-6, 1]", params.min_forgetting);
+    detail::require(params.initial_inverse > 0.0 && params.initial_inverse <= detail::kMaxInverseScale, "Rls",
+                    "initial_inverse", "in (0, 1e12] (finite)", params.initial_inverse);
+    detail::require(params.regularization >= 0.0 && params.regularization <= detail::kMaxInverseScale, "Rls",
+                    "regularization", "in [0, 1e12] (finite)", params.regularization);
     const Index n = shape.inputs();
     weights_ = Matrix::Zero(n, shape.cells());
     inverse_hessians_ = detail::stacked_identities(n, shape.phases, params.initial_inverse);
