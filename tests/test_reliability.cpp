@@ -19,9 +19,12 @@
 #include <functional>
 #include <limits>
 #include <new>
+#include <optional>
 #include <random>
 #include <set>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -769,4 +772,163 @@ TEST_CASE("10^6 strides of noisy data per predictor stay finite and bounded", "[
   SECTION("Nlms") { check_long_run<Nlms>("Nlms"); }
   SECTION("Newton") { check_long_run<Newton>("Newton"); }
   SECTION("Rls") { check_long_run<Rls>("Rls"); }
+}
+
+namespace {
+
+#ifndef HURDLE_EXTREME_TICKS
+#define HURDLE_EXTREME_TICKS 1500
+#endif
+
+template <class P>
+using ParamSetter = std::pair<const char*, std::function<void(P&, Scalar)>>;
+
+/// Every Scalar field of a Controller's Params (policy-specific ones through
+/// their Params types), one setter each.
+template <class C>
+std::vector<ParamSetter<typename C::Params>> scalar_fields() {
+  using P = typename C::Params;
+  std::vector<ParamSetter<P>> f;
+#define HURDLE_FIELD(expr) f.push_back({#expr, [](P& p, Scalar v) { p.expr = v; }})
+  HURDLE_FIELD(stride_gain);
+  HURDLE_FIELD(max_stride_modulation);
+  HURDLE_FIELD(stride_length);
+  HURDLE_FIELD(max_dt);
+  HURDLE_FIELD(min_range);
+  HURDLE_FIELD(max_range);
+  HURDLE_FIELD(max_feature);
+  HURDLE_FIELD(raw.range_floor);
+  HURDLE_FIELD(detection.threshold);
+  using Pred = std::decay_t<decltype(P{}.detection.predictor)>;
+  if constexpr (std::is_same_v<Pred, Lms::Params>) {
+    HURDLE_FIELD(detection.predictor.rate_divisor);
+    HURDLE_FIELD(detection.predictor.fixed_rate);
+  } else if constexpr (std::is_same_v<Pred, Nlms::Params>) {
+    HURDLE_FIELD(detection.predictor.step);
+    HURDLE_FIELD(detection.predictor.epsilon);
+  } else if constexpr (std::is_same_v<Pred, Newton::Params>) {
+    HURDLE_FIELD(detection.predictor.forgetting);
+    HURDLE_FIELD(detection.predictor.initial_inverse);
+    HURDLE_FIELD(detection.predictor.regularization);
+    HURDLE_FIELD(detection.predictor.max_rate);
+  } else {
+    HURDLE_FIELD(detection.predictor.min_forgetting);
+    HURDLE_FIELD(detection.predictor.initial_inverse);
+    HURDLE_FIELD(detection.predictor.regularization);
+  }
+  if constexpr (std::is_same_v<std::decay_t<decltype(P{}.detection.rate)>, ConstantRate::Params>) {
+    HURDLE_FIELD(detection.rate.scale);
+  } else {
+    HURDLE_FIELD(detection.rate.alpha1);
+  }
+  HURDLE_FIELD(detection.gain.bounds.rate);
+  HURDLE_FIELD(detection.gain.bounds.max_gain);
+  HURDLE_FIELD(detection.gain.bounds.initial_gain);
+  HURDLE_FIELD(detection.gain.bounds.min_gain);
+  f.push_back({"detection.gain.bounds (all three)", [](P& p, Scalar v) {
+                 p.detection.gain.bounds.max_gain = p.detection.gain.bounds.initial_gain =
+                     p.detection.gain.bounds.min_gain = v;
+               }});
+  if constexpr (std::is_same_v<std::decay_t<decltype(P{}.detection.gain)>, GaussianGain::Params>) {
+    HURDLE_FIELD(detection.gain.mean);
+    HURDLE_FIELD(detection.gain.sigma);
+  }
+  HURDLE_FIELD(map.tau_act);
+  HURDLE_FIELD(map.tau_bl);
+  HURDLE_FIELD(map.stm_time_scale);
+  HURDLE_FIELD(map.stm_tau_rise);
+  HURDLE_FIELD(map.stm_tau_decay);
+  HURDLE_FIELD(map.stm_steepness);
+  HURDLE_FIELD(map.alpha_stm);
+  HURDLE_FIELD(map.c);
+  HURDLE_FIELD(map.max_weight_norm);
+  f.push_back({"map weight norms (both)", [](P& p, Scalar v) { p.map.min_weight_norm = p.map.max_weight_norm = v; }});
+  HURDLE_FIELD(map.cooldown);
+  HURDLE_FIELD(map.memory_floor);
+  HURDLE_FIELD(cpg.period);
+  HURDLE_FIELD(cpg.gait.duty_factor);
+  HURDLE_FIELD(cpg.gait.phase_relation);
+  HURDLE_FIELD(cpg.alpha);
+  HURDLE_FIELD(cpg.coupling);
+  HURDLE_FIELD(cpg.logistic_slope);
+  HURDLE_FIELD(cpg.amplitude_time_constant);
+  HURDLE_FIELD(cpg.gait_time_constant);
+  HURDLE_FIELD(cpg.knee_smoothing);
+  f.push_back({"cpg.hip_amplitude", [](P& p, Scalar v) { p.cpg.hip_amplitude.setConstant(v); }});
+  f.push_back({"cpg.knee_amplitude", [](P& p, Scalar v) { p.cpg.knee_amplitude.setConstant(v); }});
+  f.push_back({"cpg.hip_offset", [](P& p, Scalar v) { p.cpg.hip_offset.setConstant(v); }});
+  HURDLE_FIELD(reflex.distance_factor);
+  HURDLE_FIELD(reflex.hip_boost);
+  HURDLE_FIELD(reflex.knee_boost);
+  HURDLE_FIELD(reflex.cooldown);
+  HURDLE_FIELD(reflex.hip_hold);
+#undef HURDLE_FIELD
+  return f;
+}
+
+/// Each field at each extreme value: refused at construction, or finite
+/// state and set-points through an approach-like stream (stride-shaped
+/// features and ranges, a range bump every 1.2 s, growing features, 0.1-49 ms
+/// ticks, paw distances that arm the reflex, learning signals of both signs).
+template <class C>
+void check_extreme_parameters(int& accepted) {
+  const Scalar values[] = {std::numeric_limits<Scalar>::denorm_min(), 1e-300, 1e-12, 1e-6, -1e-6, 1e6, 1e12, -1e6,
+                           1e300, -1e300, std::numeric_limits<Scalar>::max()};
+  for (const auto& [name, set] : scalar_fields<C>()) {
+    for (const Scalar value : values) {
+      typename C::Params p;
+      p.shape = GridShape{3, 6, 4};
+      set(p, value);
+      std::optional<C> made;
+      try {
+        made.emplace(p);
+      } catch (const ConfigError&) {
+        continue;
+      }
+      ++accepted;
+      C& c = *made;
+      Vector x(4), y(3), q(8);
+      TickInput in;
+      in.stride_length = std::numeric_limits<Scalar>::quiet_NaN();
+      std::string bad;
+      bool finite = true;
+      for (int n = 0; n < HURDLE_EXTREME_TICKS && finite; ++n) {
+        in.dt = n % 97 == 0 ? 0.049 : (n % 13 == 0 ? 1e-4 : 0.005);
+        const Scalar phase = c.cpg().stride_phase();
+        const Scalar feature_scale = n > 750 ? 3 : 1;
+        const Scalar bump = (n / 240) % 4 == 3 ? 0.8 : 0.0;
+        for (Index k = 0; k < 4; ++k)
+          x(k) = feature_scale * std::cos(6.283185307179586 * (phase + 0.2 * static_cast<Scalar>(k)));
+        for (Index i = 0; i < 3; ++i)
+          y(i) = 1.0 + 0.5 * std::sin(6.283185307179586 * phase + static_cast<Scalar>(i)) + bump;
+        in.obstacle_distance = 0.2 - 0.0004 * (n % 500);
+        (void)c.tick(x, y, in, q);
+        if (n % 250 == 249) (void)c.learning_signal(n % 500 == 249 ? 1 : -1);
+        finite = q.allFinite() && (n % 25 != 24 || all_finite(c, &bad));
+      }
+      finite = finite && all_finite(c, &bad);
+      INFO(name << " = " << value << ": non-finite " << (bad.empty() ? "set-point" : bad));
+      CHECK(finite);
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("every accepted extreme parameter keeps the controller finite", "[reliability][config]") {
+  // 11 values from denorm_min to DBL_MAX, both signs, for each of ~55 fields
+  // and 8 policy combinations. Before this check existed such a sweep found
+  // 109 configurations that were accepted and then went non-finite (STM map,
+  // detections, predictor rates and inverse Hessians).
+  int accepted = 0;
+  check_extreme_parameters<Controller<Lms, ConstantRate, GaussianGain>>(accepted);
+  check_extreme_parameters<Controller<Lms, ConfidenceRate, ConfidenceGain>>(accepted);
+  check_extreme_parameters<Controller<Nlms, ConfidenceRate, GaussianGain>>(accepted);
+  check_extreme_parameters<Controller<Nlms, ConstantRate, ConfidenceGain>>(accepted);
+  check_extreme_parameters<Controller<Newton, ConfidenceRate, GaussianGain>>(accepted);
+  check_extreme_parameters<Controller<Newton, ConstantRate, ConfidenceGain>>(accepted);
+  check_extreme_parameters<Controller<Rls, ConfidenceRate, GaussianGain>>(accepted);
+  check_extreme_parameters<Controller<Rls, ConstantRate, ConfidenceGain>>(accepted);
+  INFO(accepted << " configurations accepted");
+  CHECK(accepted > 2000);
 }
