@@ -360,7 +360,7 @@ class StmMap {
     } else if (norm > params_.max_weight_norm) {
       rescale(wj, scaled_norm, params_.max_weight_norm);
     } else {
-      for (Index i = 0; i < n; ++i) w[i] = std::ldexp(w[i], e);
+      for (Index i = 0; i < n; ++i) w[i] = std::clamp(std::ldexp(w[i], e), -kLargest, kLargest);
     }
   }
 
@@ -376,6 +376,8 @@ class StmMap {
     } else {
       wj = (wj / norm) * target;
     }
+    // A target near DBL_MAX can round a component past it: saturate.
+    wj = wj.cwiseMax(-kLargest).cwiseMin(kLargest);
   }
 
   // ilogb, with 0 below every exponent of a nonzero double.
