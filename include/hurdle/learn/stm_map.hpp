@@ -330,12 +330,8 @@ class StmMap {
     const Index first = j * n;
     // dw_i = step m_i (|w_i| + c) = a' m'_i q'_i 2^{e_t}, with a', m'_i,
     // q'_i scaled by powers of two (exactly) to below 2, 2 and 4: |dw'_i| < 16.
-    Scalar largest_w = 0;
-    Scalar largest_m = 0;
-    for (Index i = 0; i < n; ++i) {
-      largest_w = std::max(largest_w, std::abs(previous_w_[first + i]));
-      largest_m = std::max(largest_m, std::abs(stm_[first + i]));
-    }
+    const Scalar largest_w = previous_w_.segment(first, n).cwiseAbs().maxCoeff();
+    const Scalar largest_m = stm_.segment(first, n).cwiseAbs().maxCoeff();
     const int e_a = exponent(step);
     const int e_m = largest_m == 0 ? 0 : exponent(largest_m);
     const int e_q = exponent(std::max(largest_w, params_.c));
@@ -389,12 +385,8 @@ class StmMap {
     const Index n = shape_.sensors;
     const Scalar* w = w_.data() + j * n;
     const Scalar* m = stm_.data() + j * n;
-    Scalar largest_w = 0;
-    Scalar largest_m = 0;
-    for (Index i = 0; i < n; ++i) {
-      largest_w = std::max(largest_w, std::abs(w[i]));
-      largest_m = std::max(largest_m, std::abs(m[i]));
-    }
+    const Scalar largest_w = w_.segment(j * n, n).cwiseAbs().maxCoeff();
+    const Scalar largest_m = stm_.segment(j * n, n).cwiseAbs().maxCoeff();
     const int e_w = exponent(largest_w);
     const int e_m = exponent(largest_m);
     Scalar sum = 0;
