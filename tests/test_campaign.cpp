@@ -141,6 +141,33 @@ TEST_CASE("campaign: the summary groups runs by every axis but the seed", "[camp
   CHECK(csv.find("\n4L,3,3,0,2,0.666667,") != std::string::npos);
 }
 
+TEST_CASE("campaign: false arming is pooled over a point's strides without the obstacle", "[campaign]") {
+  Grid g;
+  g.scenario = "learn-fixed";
+  g.axes = {{"--distance", {"4L"}}};
+  g.seeds = {1, 2};
+  const auto record = [](std::size_t index, long strides, long reflexes, long far) {
+    nlohmann::json result = {{"success", true},
+                             {"false_arming",
+                              {{"strides_without_obstacle", strides},
+                               {"reflexes_without_obstacle", reflexes},
+                               {"reflexes_beyond_2L", far}}}};
+    return RunRecord{index, {{"index", index}, {"status", "ok"}, {"result", result}}};
+  };
+  const nlohmann::json s = summarize(g, {record(0, 60, 1, 0), record(1, 40, 1, 2)});
+  const auto& fa = s["groups"][0]["false_arming"];
+  CHECK(fa["strides_without_obstacle"] == 100);
+  CHECK(fa["reflexes_without_obstacle"] == 2);
+  CHECK(fa["per_100_strides"].get<double>() == Approx(2.0));
+  // Wilson, 2 of 100, z = 1.96: (0.02 + 0.019208 -+ 1.96 sqrt(0.0196 / 100 + 0.00009604)) / 1.038415
+  //   = (0.039208 -+ 0.033495) / 1.038415 = 0.005502 .. 0.070012.
+  CHECK(fa["per_100_strides_wilson95"][0].get<double>() == Approx(0.5502).epsilon(1e-3));
+  CHECK(fa["per_100_strides_wilson95"][1].get<double>() == Approx(7.001).epsilon(1e-3));
+  CHECK(fa["reflexes_beyond_2L"] == 2);
+  CHECK(s["total"]["false_arming"]["reflexes_without_obstacle"] == 2);
+  CHECK(summary_table(s).find("false arm/100 strides") != std::string::npos);
+}
+
 TEST_CASE("campaign: a seed draws the world's variations within their spreads", "[campaign][perturb]") {
   using quadruped::draw_world;
   using quadruped::PerturbationParams;

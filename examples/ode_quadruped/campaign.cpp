@@ -253,15 +253,31 @@ double quantile(std::vector<double> values, double q) {
   return values[lo] + (h - static_cast<double>(lo)) * (values[hi] - values[lo]);
 }
 
+/// Reflex swings per stride walked without an obstacle, as a proportion with
+/// its 95 % Wilson interval, and the swings that lifted off 2 L or more
+/// before the obstacle.
+nlohmann::json false_arming_json(long strides, long reflexes, long far) {
+  const Interval ci = wilson_interval(static_cast<int>(reflexes), static_cast<int>(strides));
+  return {{"strides_without_obstacle", strides},
+          {"reflexes_without_obstacle", reflexes},
+          {"per_100_strides", strides > 0 ? nlohmann::json(100.0 * static_cast<double>(reflexes) / static_cast<double>(strides)) : nlohmann::json(nullptr)},
+          {"per_100_strides_wilson95", {100 * ci.low, 100 * ci.high}},
+          {"reflexes_beyond_2L", far}};
+}
+
 nlohmann::json summarize(const Grid& grid, const std::vector<RunRecord>& records) {
   const std::size_t points = grid.points();
   std::vector<std::vector<const nlohmann::json*>> by_point(points);
   for (const auto& r : records) by_point[r.index % points].push_back(&r.line);
   nlohmann::json groups = nlohmann::json::array();
   int total_runs = 0, total_failed = 0, total_successes = 0;
+  long all_clear_strides = 0, all_clear_reflexes = 0, all_far_reflexes = 0;
+  bool any_arming = false;
   for (std::size_t p = 0; p < points; ++p) {
     int runs = 0, failed = 0, successes = 0, falls = 0;
     std::vector<double> signals, last_signal, rtf;
+    long clear_strides = 0, clear_reflexes = 0, far_reflexes = 0;
+    bool have_arming = false;
     for (const nlohmann::json* line : by_point[p]) {
       ++runs;
       const nlohmann::json& result = line->value("result", nlohmann::json::object());
@@ -275,6 +291,13 @@ nlohmann::json summarize(const Grid& grid, const std::vector<RunRecord>& records
       if (result.contains("trials_to_learn")) last_signal.push_back(result["trials_to_learn"].get<double>());
       const auto t = result.find("timing");
       if (t != result.end() && t->contains("real_time_factor")) rtf.push_back((*t)["real_time_factor"].get<double>());
+      const auto fa = result.find("false_arming");
+      if (fa != result.end() && fa->is_object()) {
+        have_arming = true;
+        clear_strides += fa->value("strides_without_obstacle", 0L);
+        clear_reflexes += fa->value("reflexes_without_obstacle", 0L);
+        far_reflexes += fa->value("reflexes_beyond_2L", 0L);
+      }
     }
     const Interval ci = wilson_interval(successes, runs);
     nlohmann::json g = {{"point", grid.group(p)},
@@ -290,13 +313,18 @@ nlohmann::json summarize(const Grid& grid, const std::vector<RunRecord>& records
                                                {"p90", number_or_null(quantile(last_signal, 0.9))}}},
                         {"falls", falls},
                         {"timing", {{"median_real_time_factor", number_or_null(quantile(rtf, 0.5))}}}};
+    if (have_arming) g["false_arming"] = false_arming_json(clear_strides, clear_reflexes, far_reflexes);
     groups.push_back(g);
+    any_arming = any_arming || have_arming;
+    all_clear_strides += clear_strides;
+    all_clear_reflexes += clear_reflexes;
+    all_far_reflexes += far_reflexes;
     total_runs += runs;
     total_failed += failed;
     total_successes += successes;
   }
   const Interval all = wilson_interval(total_successes, total_runs);
-  return {{"grid", grid.to_json()},
+  nlohmann::json summary = {{"grid", grid.to_json()},
           {"rule", "success is the scenario's own verdict (its VERDICT line); a failed run (crash, time-out, "
                    "refused options) counts as a run without success; interval: 95 % Wilson score"},
           {"total", {{"expected", grid.size()},
@@ -307,6 +335,8 @@ nlohmann::json summarize(const Grid& grid, const std::vector<RunRecord>& records
                                              : nlohmann::json(nullptr)},
                      {"wilson95", {all.low, all.high}}}},
           {"groups", groups}};
+  if (any_arming) summary["total"]["false_arming"] = false_arming_json(all_clear_strides, all_clear_reflexes, all_far_reflexes);
+  return summary;
 }
 
 std::string summary_csv(const nlohmann::json& summary) {
@@ -314,14 +344,21 @@ std::string summary_csv(const nlohmann::json& summary) {
   const Grid grid = Grid::from_json(summary.at("grid"));
   for (const auto& a : grid.axes) out << axis_name(a.flag) << ',';
   out << "runs,expected,failed,successes,rate,wilson_low,wilson_high,signals_median,signals_p90,"
-         "last_signal_trial_median,last_signal_trial_p90,falls,median_real_time_factor\n";
+         "last_signal_trial_median,last_signal_trial_p90,falls,median_real_time_factor,"
+         "false_arming_per_100_strides,reflexes_beyond_2L\n";
   for (const auto& g : summary.at("groups")) {
     for (const auto& a : grid.axes) out << csv_field(g["point"][axis_name(a.flag)]) << ',';
     out << g["runs"] << ',' << g["expected"] << ',' << g["failed"] << ',' << g["successes"] << ','
         << csv_field(g["rate"]) << ',' << csv_field(g["wilson95"][0]) << ',' << csv_field(g["wilson95"][1]) << ','
         << csv_field(g["signals"]["median"]) << ',' << csv_field(g["signals"]["p90"]) << ','
         << csv_field(g["last_signal_trial"]["median"]) << ',' << csv_field(g["last_signal_trial"]["p90"]) << ','
-        << g["falls"] << ',' << csv_field(g["timing"]["median_real_time_factor"]) << '\n';
+        << g["falls"] << ',' << csv_field(g["timing"]["median_real_time_factor"]) << ',';
+    if (g.contains("false_arming")) {
+      out << csv_field(g["false_arming"]["per_100_strides"]) << ',' << g["false_arming"]["reflexes_beyond_2L"];
+    } else {
+      out << ',';
+    }
+    out << '\n';
   }
   return out.str();
 }
@@ -332,6 +369,9 @@ std::string summary_table(const nlohmann::json& summary) {
   for (const auto& a : grid.axes) head.push_back(axis_name(a.flag));
   for (const char* h : {"runs", "fail", "succ", "rate", "95% CI", "signals med/p90", "last med/p90", "falls", "RTF"})
     head.push_back(h);
+  bool arming = false;
+  for (const auto& g : summary.at("groups")) arming = arming || g.contains("false_arming");
+  if (arming) head.push_back("false arm/100 strides");
   std::vector<std::vector<std::string>> rows;
   const auto num = [](const nlohmann::json& v, const char* f) {
     if (v.is_null()) return std::string("-");
@@ -354,6 +394,11 @@ std::string summary_table(const nlohmann::json& summary) {
       r.push_back(num(g["timing"]["median_real_time_factor"], "%.1f"));
     } else {
       r.insert(r.end(), {"", "", "", ""});
+    }
+    if (arming) {
+      r.push_back(g.contains("false_arming") ? num(g["false_arming"]["per_100_strides"], "%.2f") + " (" +
+                                                   g["false_arming"]["reflexes_beyond_2L"].dump() + " beyond 2 L)"
+                                             : "");
     }
     return r;
   };

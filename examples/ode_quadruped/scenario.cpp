@@ -328,6 +328,7 @@ nlohmann::json trial_json(const TrialResult& r) {
           {"collisions", r.collisions},
           {"parts_touched", parts_string(r.parts)},
           {"reflexes", r.reflexes},
+          {"reflexes_far", r.reflexes_far},
           {"reflex_start_distance", std::isnan(r.reflex_start_distance) ? nlohmann::json(nullptr)
                                                                          : nlohmann::json(r.reflex_start_distance)},
           {"cleared", r.cleared},
@@ -380,6 +381,7 @@ Outcome run_trials(const Options& o, const Plan& plan, std::ostream& out, std::o
   LearnLog<ControllerBrain<Ctrl>> log(o.out_dir, brain, world, ns);
   corridor.set_observer(&log);
   const double L = corridor.warm_up();
+  const std::size_t warm_up_strides = corridor.strides().size();
   const double distance = plan.distance(0, L);
   if (o.progress) {
     err << plan.name << ": seed " << o.seed << ", predictor " << o.predictor << ", gain " << o.gain << ", L = " << L
@@ -468,6 +470,26 @@ Outcome run_trials(const Options& o, const Plan& plan, std::ostream& out, std::o
                       {"obstacle", {{"height", o.world.obstacle_height}, {"depth", o.world.obstacle_depth},
                                     {"width", o.world.obstacle_width}}},
                       {"verdict", res.verdict}};
+  // False arming: reflex swings in the strides walked between trials with
+  // the obstacle parked and those of a trial that lifted off with the
+  // obstacle 2 L or more ahead. The warm-up, in which the forward models
+  // start from zero, is counted apart.
+  int clear_strides = 0, clear_reflexes = 0, far_reflexes = 0, warm_up_reflexes = 0;
+  const auto& strides = corridor.strides();
+  for (std::size_t k = 0; k < strides.size(); ++k) {
+    if (k < warm_up_strides) {
+      warm_up_reflexes += strides[k].reflex ? 1 : 0;
+    } else if (strides[k].trial < 0) {
+      ++clear_strides;
+      clear_reflexes += strides[k].reflex ? 1 : 0;
+    }
+  }
+  for (const auto& r : res.trials) far_reflexes += r.reflexes_far;
+  j["false_arming"] = {{"strides_without_obstacle", clear_strides},
+                       {"reflexes_without_obstacle", clear_reflexes},
+                       {"reflexes_beyond_2L", far_reflexes},
+                       {"warm_up_strides", static_cast<int>(warm_up_strides)},
+                       {"warm_up_reflexes", warm_up_reflexes}};
   j["settings"] = settings_json(o);
   j["trials"] = nlohmann::json::array();
   for (const auto& r : res.trials) j["trials"].push_back(trial_json(r));

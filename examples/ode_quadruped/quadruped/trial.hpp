@@ -51,6 +51,9 @@ struct TrialResult {
   int collisions = 0;          ///< contact episodes of any robot part with the obstacle
   unsigned parts = 0;          ///< which parts touched it: bit 1 << Part (robot.hpp)
   int reflexes = 0;            ///< reflex swings of the fore-right leg
+  /// Reflex swings that lifted off with the obstacle 2 L or more ahead:
+  /// armed by something other than this obstacle (false arming).
+  int reflexes_far = 0;
   bool cleared = false;        ///< the paw passed the obstacle before the time-out
   bool fallen = false;         ///< the robot fell (torso low or tilted over)
   double duration = 0.0;       ///< s
@@ -101,6 +104,11 @@ struct CorridorObserver {
 ///   bool reflex_active() const       // the fore-right leg is in its reflex swing
 ///   double bl() const                // the map's output (0 for a bare CPG)
 ///   void set_stride_reference(double L)   // tells the reflex the usual stride length
+/// A reflex that lifts off with the obstacle at least this many stride
+/// lengths ahead (or with none in place) was armed falsely (issue 17: no
+/// obstacle within 2 L).
+constexpr double kFalseArmingStrides = 2.0;
+
 template <class Brain>
 class Corridor {
  public:
@@ -205,6 +213,7 @@ class Corridor {
         lifted = false;
         in_reflex = true;
         if (std::isnan(r.reflex_start_distance)) r.reflex_start_distance = frame_.obstacle_distance;
+        if (frame_.obstacle_distance >= kFalseArmingStrides * stride_length_) ++r.reflexes_far;
       }
       was_reflex = reflex_swing;
       if (in_reflex && !t.base()) lifted = true;
