@@ -310,6 +310,7 @@ nlohmann::json settings_json(const Options& o) {
           {"stride_gain", o.learner.stride_gain},
           {"alpha_stm", o.learner.alpha_stm},
           {"stm_c", o.learner.stm_c},
+          {"min_weight_norm", o.learner.min_weight_norm},
           {"max_weight_norm", o.learner.max_weight_norm},
           {"max_stride_modulation", finite_or_null(o.learner.max_stride_modulation)},
           {"tau_bl", o.learner.tau_bl},

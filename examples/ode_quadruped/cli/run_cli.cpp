@@ -139,6 +139,11 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
                   "with established ones")
       ->capture_default_str()
       ->check(CLI::Range(1e-6, 100.0));
+  app->add_option("--min-weight-norm", o.learner.min_weight_norm,
+                  "floor on each nonzero phase weight norm ||w_j||; 1 is the dissertation's unit norm, less lets a "
+                  "signal of the other sign shrink the response (must not exceed --max-weight-norm)")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 1000.0));
   app->add_option("--max-weight-norm", o.learner.max_weight_norm,
                   "cap on each phase's weight norm ||w_j||; 1 is the dissertation's unit norm, more lets repeated "
                   "signals grow the response")

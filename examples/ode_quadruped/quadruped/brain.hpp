@@ -37,6 +37,7 @@ struct LearnerSettings {
   double reflex_cooldown = 2.0;   ///< s
   double alpha_stm = 5.0;         ///< alpha_stm of (3.28)
   double stm_c = 0.1;             ///< c of (3.28): the step a zero weight takes (the library's default)
+  double min_weight_norm = 1.0;   ///< floor on a nonzero ||w_j|| (1: the dissertation's unit norm)
   double max_weight_norm = 1.0;   ///< cap on ||w_j|| (1: the dissertation's unit norm)
   double tau_bl = 0.2;            ///< tau_bl of (3.30), s (the library's default)
   double stm_time_scale = 1.0;    ///< T_s of (3.26), s (the library's default)
@@ -77,6 +78,7 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.stride_gain = ls.stride_gain;
   p.map.alpha_stm = ls.alpha_stm;
   p.map.c = ls.stm_c;
+  p.map.min_weight_norm = ls.min_weight_norm;
   p.map.max_weight_norm = ls.max_weight_norm;
   p.map.tau_bl = ls.tau_bl;
   p.map.stm_time_scale = ls.stm_time_scale;
