@@ -273,6 +273,8 @@ nlohmann::json summarize(const Grid& grid, const std::vector<RunRecord>& records
   int total_runs = 0, total_failed = 0, total_successes = 0;
   long all_clear_strides = 0, all_clear_reflexes = 0, all_far_reflexes = 0;
   bool any_arming = false;
+  int all_falls = 0;
+  std::vector<double> all_signals;
   for (std::size_t p = 0; p < points; ++p) {
     int runs = 0, failed = 0, successes = 0, falls = 0;
     std::vector<double> signals, last_signal, rtf;
@@ -316,6 +318,8 @@ nlohmann::json summarize(const Grid& grid, const std::vector<RunRecord>& records
     if (have_arming) g["false_arming"] = false_arming_json(clear_strides, clear_reflexes, far_reflexes);
     groups.push_back(g);
     any_arming = any_arming || have_arming;
+    all_falls += falls;
+    all_signals.insert(all_signals.end(), signals.begin(), signals.end());
     all_clear_strides += clear_strides;
     all_clear_reflexes += clear_reflexes;
     all_far_reflexes += far_reflexes;
@@ -333,7 +337,10 @@ nlohmann::json summarize(const Grid& grid, const std::vector<RunRecord>& records
                      {"successes", total_successes},
                      {"rate", total_runs > 0 ? nlohmann::json(static_cast<double>(total_successes) / total_runs)
                                              : nlohmann::json(nullptr)},
-                     {"wilson95", {all.low, all.high}}}},
+                     {"wilson95", {all.low, all.high}},
+                     {"signals", {{"median", number_or_null(quantile(all_signals, 0.5))},
+                                  {"p90", number_or_null(quantile(all_signals, 0.9))}}},
+                     {"falls", all_falls}}},
           {"groups", groups}};
   if (any_arming) summary["total"]["false_arming"] = false_arming_json(all_clear_strides, all_clear_reflexes, all_far_reflexes);
   return summary;
@@ -387,7 +394,7 @@ std::string summary_table(const nlohmann::json& summary) {
     r.push_back(g["successes"].dump());
     r.push_back(g["rate"].is_null() ? "-" : num(g["rate"].get<double>() * 100, "%.0f %%"));
     r.push_back(num(g["wilson95"][0].get<double>() * 100, "%.0f") + "-" + num(g["wilson95"][1].get<double>() * 100, "%.0f %%"));
-    if (g.contains("signals")) {
+    if (g.contains("last_signal_trial")) {
       r.push_back(num(g["signals"]["median"], "%g") + " / " + num(g["signals"]["p90"], "%g"));
       r.push_back(num(g["last_signal_trial"]["median"], "%g") + " / " + num(g["last_signal_trial"]["p90"], "%g"));
       r.push_back(g["falls"].dump());
@@ -418,6 +425,87 @@ std::string summary_table(const nlohmann::json& summary) {
   };
   line(head);
   for (const auto& r : rows) line(r);
+  return out.str();
+}
+
+
+namespace {
+
+std::string seed_ranges(const std::vector<std::uint64_t>& seeds) {
+  std::string out;
+  for (std::size_t k = 0; k < seeds.size();) {
+    std::size_t e = k;
+    while (e + 1 < seeds.size() && seeds[e + 1] == seeds[e] + 1) ++e;
+    if (!out.empty()) out += ',';
+    out += std::to_string(seeds[k]);
+    if (e > k) out += "-" + std::to_string(seeds[e]);
+    k = e + 1;
+  }
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& v, const char* sep) {
+  std::string out;
+  for (const auto& x : v) out += (out.empty() ? "" : sep) + x;
+  return out;
+}
+
+std::string percent(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f", 100 * v);
+  return buf;
+}
+
+}  // namespace
+
+std::string command_line(const Grid& grid) {
+  std::string c = "hurdle_quadruped sweep " + grid.scenario;
+  for (const auto& f : grid.fixed) c += " " + f;
+  for (const auto& a : grid.axes) c += " " + a.flag + " " + joined(a.values, ",");
+  return c + " --seeds " + seed_ranges(grid.seeds);
+}
+
+std::string markdown_table(const std::vector<NamedSummary>& campaigns, bool per_point) {
+  std::ostringstream out;
+  out << "| campaign | scenario | settings | runs | learned | rate | 95 % CI | median signals | falls |\n"
+      << "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  const auto row = [&](const std::string& name, const std::string& scenario, const std::string& settings,
+                       const nlohmann::json& g) {
+    const nlohmann::json& rate = g.at("rate");
+    std::string signals = "-";
+    if (g.contains("signals") && !g["signals"]["median"].is_null()) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%g", g["signals"]["median"].get<double>());
+      signals = buf;
+    }
+    out << "| " << name << " | " << scenario << " | " << (settings.empty() ? "-" : settings) << " | " << g.at("runs")
+        << " | " << g.at("successes") << " | " << (rate.is_null() ? "-" : percent(rate.get<double>()) + " %") << " | "
+        << percent(g["wilson95"][0].get<double>()) << "-" << percent(g["wilson95"][1].get<double>()) << " % | "
+        << signals << " | " << (g.contains("falls") ? g["falls"].dump() : "-") << " |\n";
+  };
+  for (const auto& c : campaigns) {
+    const Grid grid = Grid::from_json(c.summary.at("grid"));
+    const std::string fixed = joined(grid.fixed, " ");
+    if (per_point && !grid.axes.empty()) {
+      for (const auto& g : c.summary.at("groups")) {
+        std::vector<std::string> at;
+        for (const auto& a : grid.axes) at.push_back(a.flag + " " + g["point"][axis_name(a.flag)].get<std::string>());
+        row(c.name, grid.scenario, joined(at, " ") + (fixed.empty() ? "" : " " + fixed), g);
+      }
+    } else {
+      std::vector<std::string> axes;
+      for (const auto& a : grid.axes) {
+        axes.push_back(a.flag + " " + a.values.front() + (a.values.size() > 1 ? ".." + a.values.back() : "") + " (" +
+                       std::to_string(a.values.size()) + ")");
+      }
+      row(c.name, grid.scenario, joined(axes, ", ") + (fixed.empty() ? "" : " " + fixed), c.summary.at("total"));
+    }
+  }
+  out << "\nCommands (each campaign's folder is its --out):\n\n";
+  for (const auto& c : campaigns) {
+    out << "- " << c.name << ": `" << command_line(Grid::from_json(c.summary.at("grid"))) << " --out " << c.name
+        << "`\n";
+  }
   return out.str();
 }
 

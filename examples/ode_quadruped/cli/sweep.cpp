@@ -45,6 +45,8 @@ Usage:
   hurdle_quadruped sweep SCENARIO [scenario options] --seeds SEEDS --out DIR [sweep options]
   hurdle_quadruped sweep merge DIR... --out DIR     merge shards into one campaign
   hurdle_quadruped sweep summary DIR                rewrite and print DIR's summary
+  hurdle_quadruped sweep table [--per-point] DIR... print the campaigns' results as a
+                                                    Markdown table, with their commands
 
 Any scenario option (hurdle_quadruped --help) may take a list or an inclusive
 range; the grid is their cartesian product times the seeds:
@@ -640,6 +642,29 @@ int summary_main(int argc, char** argv) {
   return 0;
 }
 
+int table_main(int argc, char** argv) {
+  bool per_point = false;
+  std::vector<campaign::NamedSummary> campaigns;
+  for (int k = 3; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--per-point") {
+      per_point = true;
+      continue;
+    }
+    if (!a.empty() && a[0] == '-') throw bad("sweep table: unknown option " + a);
+    const fs::path dir(a);
+    const fs::path sf = dir / "summary.json";
+    if (!fs::exists(sf)) throw bad("sweep table: '" + a + "' has no summary.json (run sweep summary DIR first)");
+    const nlohmann::json s = nlohmann::json::parse(read_file(sf), nullptr, false);
+    if (s.is_discarded() || !s.contains("grid") || !s.contains("total") || !s.contains("groups"))
+      throw bad("sweep table: " + sf.string() + " is not a campaign summary");
+    campaigns.push_back({dir.filename().empty() ? dir.parent_path().filename().string() : dir.filename().string(), s});
+  }
+  if (campaigns.empty()) throw bad("sweep table: no campaign directories given (sweep table DIR...)");
+  std::cout << campaign::markdown_table(campaigns, per_point);
+  return 0;
+}
+
 }  // namespace
 
 int sweep_main(int argc, char** argv) {
@@ -653,6 +678,7 @@ int sweep_main(int argc, char** argv) {
     }
     if (argc > 2 && std::string(argv[2]) == "merge") return merge_main(argc, argv);
     if (argc > 2 && std::string(argv[2]) == "summary") return summary_main(argc, argv);
+    if (argc > 2 && std::string(argv[2]) == "table") return table_main(argc, argv);
     const SweepCommand c = parse_sweep(argc, argv);
     if (!c.emit_slurm.empty()) return emit_slurm(c);
     return run_sweep(c);

@@ -89,4 +89,18 @@ nlohmann::json summarize(const Grid& grid, const std::vector<RunRecord>& records
 std::string summary_csv(const nlohmann::json& summary);
 std::string summary_table(const nlohmann::json& summary);
 
+/// The sweep command that makes `grid` (seeds as ranges, e.g. 1-20).
+std::string command_line(const Grid& grid);
+
+/// One campaign's summary in a results table: its folder name and summary.json.
+struct NamedSummary {
+  std::string name;
+  nlohmann::json summary;
+};
+/// A Markdown table of campaigns, one row per campaign (its total), or, with
+/// `per_point`, one per grid point: scenario, settings, runs, successes,
+/// rate with its Wilson interval, median signals, falls; then each
+/// campaign's command.
+std::string markdown_table(const std::vector<NamedSummary>& campaigns, bool per_point);
+
 }  // namespace quadruped::campaign
