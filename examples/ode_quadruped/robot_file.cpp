@@ -415,13 +415,15 @@ void apply_robot(Options& o, const std::string& name_or_path) {
   if (rf.contains("distance_factor")) o.trial.reflex_k = f.number(rf, "distance_factor", "reflex", 0.01, 5);
 
   const json& l = f.object(j, "learner", "");
-  f.only(l, {"sensors", "phases", "features"}, "learner");
+  f.only(l, {"sensors", "phases", "features", "stride_gain"}, "learner");
   const int sensors = f.integer(l, "sensors", "learner", 1, 16);
   if (sensors != r.count) {
     f.fail("learner.sensors", "the learner's grid has " + std::to_string(sensors) + " sensors but range_sensors.count is " +
                                   std::to_string(r.count));
   }
   o.learner.phases = f.integer(l, "phases", "learner", 2, 1000);
+  // k_bl is rad of this robot's hip amplitude per unit of bl: the robot's.
+  if (l.contains("stride_gain")) o.learner.stride_gain = f.number(l, "stride_gain", "learner", 0, 100);
   const json& feats = f.need(l, "features", "learner");
   if (!feats.is_array() || feats.empty()) f.fail("learner.features", "must be a list of feature names");
   const std::map<std::string, Feature> kinds = {{"hip_swing", Feature::hip_swing},

@@ -556,22 +556,10 @@ std::vector<std::string> scenario_names() {
 }
 
 std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario) {
-  if (scenario != "learn-many") return {};
-  // Measured in examples/ode_quadruped/README.md ("What makes learn-many
-  // learnable"): the wide reflex (hip 0.85 rad held 0.25 s, knee 0.8)
-  // widens the clean lift-off window to most of a stride; 8 gap strides let
-  // one trial's memory fade; threshold 0.065 makes the patterns repeatable;
-  // 32 phases separate neighbouring positions; k_bl 2, alpha_stm 8 and a
-  // weight norm up to 8 give the map enough authority, and the 0.12 rad
-  // bound keeps a large bl from tipping the robot. 250 trials: the position
-  // armed just past the boundary is still corrected as late as trial 192.
-  return {
-      {"--trials", "250"},
-      {"--phases", "32"},      {"--reflex-hip", "0.85"},      {"--reflex-knee", "0.8"},
-      {"--reflex-hip-hold", "0.25"},
-      {"--gap-strides", "8"},  {"--threshold", "0.065"},      {"--stride-gain", "2"},
-      {"--alpha-stm", "8"},    {"--max-weight-norm", "8"},    {"--max-modulation", "0.12"},
-  };
+  // learn-many's plan is 250 trials long (issue 17: "at most 250"); every
+  // other setting is the general configuration.
+  if (scenario == "learn-many") return {{"--trials", "250"}};
+  return {};
 }
 
 namespace {

@@ -216,8 +216,8 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
       "Scenarios: " + joined(scenario_names()) +
       ".\nlearn-fixed and learn-many judge 'learned' by a quiet window: no learning signal and every trial cleared "
       "in the last W trials, W = min(10, ceil(trials / 2)) (learn-many: min(50, ceil(trials / 2))), and no fall; "
-      "learn-two and learn-shift judge their blocks of 10 trials.\nlearn-many uses its own settings unless they are given:" +
-      own + " (it says which on stderr); every other scenario uses the defaults shown.\nExit status: 0 when the "
+      "learn-two and learn-shift judge their blocks of 10 trials.\nEvery scenario learns with the defaults shown; "
+      "learn-many's plan is" + own + " unless given.\nExit status: 0 when the "
       "verdict is success, 1 when not, 2 for bad options or a failed run.");
   return app;
 }

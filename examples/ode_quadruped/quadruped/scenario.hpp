@@ -65,11 +65,10 @@ struct ScenarioDefault {
   std::string value;  ///< e.g. "8"
 };
 
-/// The settings `scenario` uses in place of the general defaults (empty for
-/// most). learn-many has its own: the general defaults are tuned for
-/// learn-fixed, and seven start positions need more (README, learn-many).
-/// hurdle_quadruped applies those the command line does not give;
-/// run_scenario takes its Options as they are.
+/// The settings `scenario` uses in place of the general defaults: only the
+/// length of a plan (learn-many: 250 trials); every scenario learns with the
+/// one general configuration. hurdle_quadruped applies those the command
+/// line does not give; run_scenario takes its Options as they are.
 std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario);
 
 /// Names of the scenarios, for --help.
