@@ -282,7 +282,9 @@ nlohmann::json settings(const CLI::App& app) {
       const auto& results = opt->results();
       s[key] = results.size() == 1 ? typed(results.front()) : nlohmann::json(results);
     } else if (!opt->get_default_str().empty()) {
-      s[key] = typed(opt->get_default_str());
+      // Re-read from the option's variable: a robot file may have changed it
+      // after the default string was captured.
+      s[key] = typed(const_cast<CLI::Option*>(opt)->capture_default_str()->get_default_str());
     } else {
       s[key] = nullptr;
     }
