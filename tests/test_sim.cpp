@@ -169,19 +169,21 @@ int late_signals(const Outcome& r, int quiet) {
   return n;
 }
 
-TEST_CASE("learn-fixed: over a grid of starts and seeds learning cuts the late touches", "[sim][learn]") {
-  // Three start distances in the part of the stride where the reflex alone
-  // touches the obstacle (from 4.7-5.0 L and 4.0 L it clears unaided:
-  // docs/learning.md), two seeds; each seed also
-  // draws the world's variations (friction, servo gain, obstacle, start and
-  // heading per trial). The claim: learning at least halves the rate of
-  // learning signals in the second half of the trials, against the same
-  // trials without learning. "Learned in >= 95 % of runs" is issue 17's
-  // goal and not met yet (docs/learning.md has the campaign rates).
-  const double distances[] = {4.2, 4.4, 4.6};
+TEST_CASE("learn-fixed: learned from at least 4 of 5 starts over a stride, 2 seeds", "[sim][learn]") {
+  // Five start distances spread over one stride, so the obstacle meets the
+  // gait in five different phases, and two seeds, each of which also draws
+  // the world's variations (friction, servo gain, obstacle, start and
+  // heading per trial). Learned: no signal and every trial cleared in the
+  // last 6 of 12 trials. Issue 17 asks for >= 95 % over a stride in a
+  // campaign (docs/learning.md); a unit test can only check that a
+  // 10-run grid is not far below it: >= 8 of 10 (a run fails alone about
+  // 1 time in 15 there; 3 or more of 10 fail with probability ~3 %).
+  // Without learning the same starts must leave something to learn, and
+  // learning must at least halve the late signals.
+  const double distances[] = {4.1, 4.3, 4.5, 4.7, 4.9};
   const std::uint64_t seeds[] = {1, 2};
   constexpr int kTrials = 12, kQuiet = 6;
-  int late = 0, late_trials = 0, base_late = 0, base_trials = 0, fell = 0, learned = 0;
+  int late = 0, late_trials = 0, base_late = 0, base_trials = 0, fell = 0, learned = 0, runs = 0;
   std::ostringstream log;
   for (const double d : distances) {
     for (const std::uint64_t seed : seeds) {
@@ -192,6 +194,7 @@ TEST_CASE("learn-fixed: over a grid of starts and seeds learning cuts the late t
       o.seed = seed;
       std::ostringstream out, err;
       const Outcome r = run_scenario(o, out, err);
+      ++runs;
       late += late_signals(r, kQuiet);
       late_trials += kQuiet;
       learned += signals_stopped(r, kQuiet) ? 1 : 0;
@@ -207,9 +210,10 @@ TEST_CASE("learn-fixed: over a grid of starts and seeds learning cuts the late t
       }
     }
   }
-  INFO(log.str() << "learned " << learned << " of 6; late signals " << late << " of " << late_trials
+  INFO(log.str() << "learned " << learned << " of " << runs << "; late signals " << late << " of " << late_trials
                  << " trials with learning, " << base_late << " of " << base_trials << " without");
   CHECK(fell == 0);
+  CHECK(learned >= 8);
   REQUIRE(base_late > 0);  // there is something to learn from these starts
   CHECK(static_cast<double>(late) / late_trials <= 0.5 * static_cast<double>(base_late) / base_trials);
 }
