@@ -4,6 +4,7 @@
 find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json 3 CONFIG QUIET)
 find_package(urdfdom CONFIG REQUIRED)
+find_package(ZLIB REQUIRED)
 
 add_library(hurdle_quadruped_sim STATIC
   robot.cpp
@@ -12,12 +13,13 @@ add_library(hurdle_quadruped_sim STATIC
   sensors.cpp
   scenario.cpp
   scenarios_ch5.cpp
-  campaign.cpp)
+  campaign.cpp
+  pose_log.cpp)
 target_include_directories(hurdle_quadruped_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hurdle_quadruped_sim PUBLIC hurdle::hurdle PkgConfig::ODE PRIVATE hurdle_warnings)
 target_compile_features(hurdle_quadruped_sim PUBLIC cxx_std_17)
 # The robot files; a bare name (--robot aibo) resolves here.
-target_link_libraries(hurdle_quadruped_sim PRIVATE urdfdom::urdfdom_model)
+target_link_libraries(hurdle_quadruped_sim PRIVATE urdfdom::urdfdom_model ZLIB::ZLIB)
 target_compile_definitions(hurdle_quadruped_sim PRIVATE
   HURDLE_QUADRUPED_ROBOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")
 if(TARGET nlohmann_json::nlohmann_json)
@@ -32,8 +34,14 @@ add_custom_target(hurdle_build_info
   BYPRODUCTS ${HURDLE_BUILD_INFO}
   COMMENT "hurdle build info (git commit)")
 
+# The replay page of --poses logs (replay/: three.js from npm, bundled here).
+add_subdirectory(replay)
+
 add_executable(hurdle_quadruped main.cpp cli/run_cli.cpp cli/sweep.cpp cli/output_paths.cpp)
 add_dependencies(hurdle_quadruped hurdle_build_info)
+if(TARGET hurdle_replay)
+  target_compile_definitions(hurdle_quadruped PRIVATE HURDLE_REPLAY_DIR="${HURDLE_REPLAY_DIR}")
+endif()
 target_include_directories(hurdle_quadruped PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(hurdle_quadruped PRIVATE hurdle_quadruped_sim hurdle::hurdle hurdle_warnings PkgConfig::ODE)
 if(TARGET CLI11::CLI11)
@@ -84,6 +92,22 @@ if(HURDLE_BUILD_TESTS)
   hurdle_robot_test(falls_in_warm_up "falls.json: the robot fell in the warm-up" falls.json)
   # The built-in robots by name.
   hurdle_cli_test(aibo_walks "VERDICT: walks straight" walk --robot aibo --strides 3)
+
+  # The pose log: a path it cannot write is refused before the run; recording
+  # changes nothing in the run (and leaves the log the browser test replays).
+  add_test(NAME cli_rejects_poses_path
+           COMMAND ${CMAKE_COMMAND} "-DEXPECT=--poses '/nonexistent/dir/run.poses.gz': directory '/nonexistent/dir' does not exist"
+                   -P ${bad}/expect_error.cmake -- $<TARGET_FILE:hurdle_quadruped> learn-fixed --trials 1 -q
+                   --poses /nonexistent/dir/run.poses.gz)
+  add_test(NAME cli_rejects_poses_rate
+           COMMAND ${CMAKE_COMMAND} "-DEXPECT=--poses-rate 2000.* is above one frame per tick"
+                   -P ${bad}/expect_error.cmake -- $<TARGET_FILE:hurdle_quadruped> learn-fixed --trials 1 -q
+                   --poses ${CMAKE_CURRENT_BINARY_DIR}/rate.poses.gz --poses-rate 2000)
+  set_tests_properties(cli_rejects_poses_path cli_rejects_poses_rate PROPERTIES LABELS "sim" TIMEOUT 60)
+  add_test(NAME poses_same_run
+           COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:hurdle_quadruped> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/poses-test
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/replay/same_run.cmake)
+  set_tests_properties(poses_same_run PROPERTIES LABELS "sim;browser" TIMEOUT 120 FIXTURES_SETUP pose_log)
 endif()
 
 # Campaigns (hurdle_quadruped sweep), end to end: tests/campaign/sweep_cli.py.

@@ -4,6 +4,7 @@
 #include "quadruped/scenario.hpp"
 
 #include <hurdle/io/state_file.hpp>
+#include "quadruped/pose_log.hpp"
 #include "quadruped/scenarios_ch5.hpp"
 
 #include <nlohmann/json.hpp>
@@ -55,6 +56,7 @@ Outcome run_walk(const Options& o, std::ostream& out, std::ostream& err) {
   Corridor<CpgBrain> corridor(world, brain, o.trial);
   PostureWatch watch(world);
   corridor.set_observer(&watch);
+  PoseRecording<CpgBrain> poses(o.poses_file, o.poses_rate, corridor, brain, &watch, PoseRunInfo{"walk", o.seed});
   const double L0 = corridor.warm_up();
   const dReal* p = dBodyGetPosition(world.robot().torso());
   const double x0 = p[0], y0 = p[1];
@@ -98,6 +100,7 @@ Outcome run_walk(const Options& o, std::ostream& out, std::ostream& err) {
   }
   brain.force_reflex();
   const Swing reflex = measure_swing();
+  poses.finish();
   out << "walk: " << o.strides << " strides, T = " << o.gait.period << " s, dt = " << o.world.dt << " s\n"
       << "  stride length L      " << fmt("%.4f", L) << " m (warm-up " << fmt("%.4f", L0) << ")\n"
       << "  forward distance     " << fmt("%.3f", forward) << " m\n"
@@ -381,6 +384,8 @@ Outcome run_trials(const Options& o, const Plan& plan, std::ostream& out, std::o
   Corridor<ControllerBrain<Ctrl>> corridor(world, brain, tp);
   LearnLog<ControllerBrain<Ctrl>> log(o.out_dir, brain, world, ns);
   corridor.set_observer(&log);
+  PoseRecording<ControllerBrain<Ctrl>> poses(o.poses_file, o.poses_rate, corridor, brain, &log,
+                                             PoseRunInfo{plan.name, o.seed, o.learner.threshold, o.learner.phases});
   const double L = corridor.warm_up();
   const std::size_t warm_up_strides = corridor.strides().size();
   const double distance = plan.distance(0, L);
@@ -403,6 +408,7 @@ Outcome run_trials(const Options& o, const Plan& plan, std::ostream& out, std::o
     }
     if (r.fallen) break;
   }
+  poses.finish();
   if (!o.save_file.empty()) {
     const hurdle::StateResult saved = hurdle::save_state_file(brain.controller(), o.save_file);
     if (!saved.ok()) throw std::runtime_error(saved.message);

@@ -5,6 +5,7 @@
 /// detection stages side by side, and learning runs (learn-two, learn-shift,
 /// learn-many) that are trial plans over scenario.cpp's trial loop.
 #include "quadruped/scenarios_ch5.hpp"
+#include "quadruped/pose_log.hpp"
 
 #include <hurdle/detection.hpp>
 #include <hurdle/novelty/confidence_gain.hpp>
@@ -324,6 +325,8 @@ StreamRun run_stream(const Options& o, const StreamPlan& plan, std::vector<std::
   Corridor<NoReflexBrain<Ctrl>> corridor(world, brain, tp);
   StreamObserver<NoReflexBrain<Ctrl>> obs(brain, world, stages, o.out_dir);
   corridor.set_observer(&obs);
+  PoseRecording<NoReflexBrain<Ctrl>> poses(o.poses_file, o.poses_rate, corridor, brain, &obs,
+                                           PoseRunInfo{plan.name, o.seed, o.learner.threshold, o.learner.phases});
   StreamRun run;
   if (o.progress) err << plan.name << ": seed " << o.seed << ", " << stages.size() << " detection stages, "
                       << plan.strides << " strides\n";
@@ -371,6 +374,7 @@ StreamRun run_stream(const Options& o, const StreamPlan& plan, std::vector<std::
       if (o.progress && obs.stride % 10 == 0) err << "  stride " << obs.stride << "/" << plan.strides << "\n";
     }
   }
+  poses.finish();
   run.fell = corridor.fallen();
   run.timing = corridor.timing();
   run.records = obs.records;

@@ -44,10 +44,25 @@ nlohmann::json typed(const std::string& text) {
   return text;
 }
 
+/// Where the pose log is and how to watch it.
+void print_replay_hint(const std::string& poses, std::ostream& out) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(poses, ec);
+  const std::string abs = std::filesystem::absolute(poses, ec).string();
+  out << "poses: " << poses << " (" << (ec ? 0.0 : static_cast<double>(bytes) / 1e6) << " MB)\n";
+#ifdef HURDLE_REPLAY_DIR
+  out << "replay: python3 " << HURDLE_REPLAY_DIR << "/serve.py " << abs << "   (then open the address it prints)\n"
+      << "    or open " << HURDLE_REPLAY_DIR << "/page/index.html in a browser and pick the file\n"
+      << "  mp4: node " << HURDLE_REPLAY_DIR << "/export_mp4.mjs " << abs << " replay.mp4 --trial 1\n";
+#else
+  out << "replay: the replay page was not built (it needs node and npm: examples/ode_quadruped/replay/README.md)\n";
+#endif
+}
+
 }  // namespace
 
 const std::vector<std::string>& output_flags() {
-  static const std::vector<std::string> flags{"--out", "--json", "--save", "--quiet"};
+  static const std::vector<std::string> flags{"--out", "--json", "--save", "--poses", "--poses-rate", "--quiet"};
   return flags;
 }
 
@@ -203,6 +218,12 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
       ->check(CLI::Range(0.0, 10.0));
   app->add_option("--out", o.out_dir, "directory for CSV logs (created)");
   app->add_option("--json", o.json_file, "file for the JSON summary");
+  app->add_option("--poses", o.poses_file,
+                  "file for the pose log of the 3D replay (gzip; docs/pose-log.md): every body, the obstacle, rays, "
+                  "touches, reflexes, detections, learning signals and trials");
+  app->add_option("--poses-rate", o.poses_rate, "frames per simulated second in the pose log, Hz (at most 1/dt)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 10000.0));
   app->add_option("--load", o.load_file,
                   "trial scenarios: start from this learned state (a hurdle state file written by --save with the "
                   "same options)")
@@ -321,6 +342,11 @@ int run_main(int argc, char** argv) {
     if (!o.out_dir.empty()) prepare_output_dir("--out", o.out_dir);
     if (!o.json_file.empty()) check_output_file("--json", o.json_file);
     if (!o.save_file.empty()) check_output_file("--save", o.save_file);
+    if (!o.poses_file.empty()) check_output_file("--poses", o.poses_file);
+    if (o.poses_rate * o.world.dt > 1.0 + 1e-9) {
+      throw std::invalid_argument("--poses-rate " + std::to_string(o.poses_rate) + " Hz is above one frame per tick (1/dt = " +
+                                  std::to_string(1.0 / o.world.dt) + " Hz)");
+    }
   } catch (const std::exception& e) {
     std::cerr << "hurdle_quadruped: " << e.what() << '\n';
     return 2;
@@ -328,6 +354,7 @@ int run_main(int argc, char** argv) {
   try {
     const Outcome r = run_scenario(o, std::cout, std::cerr);
     std::cout << r.verdict << std::endl;
+    if (!o.poses_file.empty()) print_replay_hint(o.poses_file, std::cout);
     if (!o.json_file.empty()) {
       nlohmann::json j = r.json.empty() ? nlohmann::json::object() : nlohmann::json::parse(r.json);
       // Timing is the only part that differs between two runs of the same

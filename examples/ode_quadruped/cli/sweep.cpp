@@ -362,7 +362,7 @@ SweepCommand parse_sweep(int argc, char** argv) {
     else if (flag == "--slurm-partition") c.slurm_partition = value_of(k, flag, arg);
     else if (flag == "-q" || flag == "--quiet") c.quiet = true;
     else if (flag == "--seed") throw bad("--seed: a sweep takes --seeds (a list or a range, e.g. 1-20)");
-    else if (flag == "--json" || flag == "--save") {
+    else if (flag == "--json" || flag == "--save" || flag == "--poses" || flag == "--poses-rate") {
       throw bad(flag + ": a sweep writes each run's summary into runs.jsonl under --out; " + flag +
                 " is for single runs");
     } else {

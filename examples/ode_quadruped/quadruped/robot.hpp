@@ -98,6 +98,8 @@ class Robot {
 
   /// Every body, for bookkeeping (logging, resets).
   const std::vector<dBodyID>& bodies() const { return bodies_; }
+  /// The body of model link `link` (model().links), nullptr for a link outside the legs' chains.
+  dBodyID link_body(std::size_t link) const { return link_body_[link]; }
 
  private:
   RobotParams p_;

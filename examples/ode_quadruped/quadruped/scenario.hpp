@@ -32,6 +32,8 @@ struct Options {
   int aps = 7;            ///< learn-many: number of evenly spaced start positions (activation patterns)
   std::string out_dir;    ///< CSV logs when not empty
   std::string json_file;  ///< summary when not empty
+  std::string poses_file;  ///< pose log (docs/pose-log.md) when not empty (--poses)
+  double poses_rate = 60.0;  ///< frames of the pose log per simulated second, Hz
   std::string load_file;  ///< trial scenarios: hurdle state file to start from (--load)
   std::string save_file;  ///< trial scenarios: where to write the learned state after the trials (--save)
   bool progress = true;   ///< progress on stderr

@@ -88,11 +88,21 @@ struct Timing {
   double brain_share() const { return physics_s + brain_s > 0 ? brain_s / (physics_s + brain_s) : 0.0; }
 };
 
+/// A trial's start: the obstacle has just been placed.
+struct TrialStart {
+  int index = 0;
+  double distance = 0.0;  ///< m, paw front to obstacle
+};
+
 /// Observer hooks for logging; all optional (override what you need).
+/// Observers only read: a run with one is the same run as without.
 struct CorridorObserver {
   virtual ~CorridorObserver() = default;
   virtual void on_tick(double /*time*/, const SensorFrame& /*s*/) {}
   virtual void on_stride(const StrideRecord& /*r*/) {}
+  virtual void on_trial_start(const TrialStart& /*s*/) {}
+  /// The trial's learning signal was decided (r.signal, r.sensor, r.signal_applied), at the tick it happened.
+  virtual void on_signal(const TrialResult& /*r*/) {}
   virtual void on_trial(const TrialResult& /*r*/) {}
 };
 
@@ -193,6 +203,7 @@ class Corridor {
     robot.paw_position(kRightFore, paw);
     w_.place_obstacle(robot.paw_front_x(kRightFore) + distance, paw[1]);
     current_trial_ = trial_count_;
+    if (obs_ != nullptr) obs_->on_trial_start(TrialStart{r.index, distance});
     const double t_start = w_.time();
     const std::size_t first_stride = strides_.size();
     bool was_reflex = false, touching = false, lifted = false, in_reflex = false;
@@ -236,6 +247,7 @@ class Corridor {
           r.signal = delta;
           r.learning_signals = 1;
           r.signal_applied = p_.send_signals && b_.learning_signal(delta);
+          if (obs_ != nullptr) obs_->on_signal(r);
         }
       }
       // Done when the fore-right paw stands on the floor beyond the obstacle.

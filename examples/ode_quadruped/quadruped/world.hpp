@@ -53,6 +53,11 @@ class World {
   bool obstacle_active() const { return obstacle_active_; }
   double obstacle_near_x() const { return obstacle_near_x_; }
   double obstacle_far_x() const { return obstacle_near_x_ + p_.obstacle_depth; }
+  /// Centre of the obstacle's box in the world, m (far below the floor while parked).
+  std::array<double, 3> obstacle_center() const {
+    const dReal* c = dGeomGetPosition(obstacle_);
+    return {c[0], c[1], c[2]};
+  }
 
   Robot& robot() { return *robot_; }
   const Robot& robot() const { return *robot_; }
