@@ -192,7 +192,7 @@ struct LearnLog : CorridorObserver {
     meta << "key,value\nsensors," << ns << "\nphases," << brain.controller().shape().phases
          << "\nobstacle_height," << w.params().obstacle_height << "\nobstacle_depth," << w.params().obstacle_depth
          << "\ntorso_height," << w.robot().torso_height() << "\npaw_radius," << w.robot().paw_radius()
-         << "\ndt," << w.params().dt << '\n';
+         << "\ndt," << w.params().dt << "\nthreshold," << brain.controller().params().detection.threshold << '\n';
     strides << "time,trial,length,reflex\n";
     trials << "trial,distance,learning_signals,signal,sensor,applied,collisions,reflexes,reflex_start_distance,"
               "cleared,duration,mean_stride,bl_min,bl_max,heading_reset_deg\n";

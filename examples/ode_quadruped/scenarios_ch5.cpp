@@ -220,7 +220,8 @@ struct StreamObserver : CorridorObserver {
     strides_csv.open(dir + "/strides.csv");
     strides_csv << "time,stride,length,gait,obstacle\n";
     std::ofstream meta(dir + "/world.csv");
-    meta << "key,value\nsensors," << ns << "\nphases," << brain.inner().controller().shape().phases << '\n';
+    meta << "key,value\nsensors," << ns << "\nphases," << brain.inner().controller().shape().phases
+         << "\nthreshold," << brain.inner().controller().params().detection.threshold << '\n';
     ticks_csv.open(dir + "/ticks.csv");
     ticks_csv << "time,stride,stride_phase,phase";
     for (int i = 0; i < ns; ++i) ticks_csv << ",r" << i;

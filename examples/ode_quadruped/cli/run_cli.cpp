@@ -51,7 +51,7 @@ void print_replay_hint(const std::string& poses, std::ostream& out) {
   const std::string abs = std::filesystem::absolute(poses, ec).string();
   out << "poses: " << poses << " (" << (ec ? 0.0 : static_cast<double>(bytes) / 1e6) << " MB)\n";
 #ifdef HURDLE_REPLAY_DIR
-  out << "replay: python3 " << HURDLE_REPLAY_DIR << "/serve.py " << abs << "   (then open the address it prints)\n"
+  out << "replay: node " << HURDLE_REPLAY_DIR << "/serve.mjs " << abs << "   (then open the address it prints)\n"
       << "    or open " << HURDLE_REPLAY_DIR << "/page/index.html in a browser and pick the file\n"
       << "  mp4: node " << HURDLE_REPLAY_DIR << "/export_mp4.mjs " << abs << " replay.mp4 --trial 1\n";
 #else

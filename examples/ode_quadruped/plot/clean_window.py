@@ -10,7 +10,8 @@ lift-off (reflex_start_distance, in stride lengths L) and which touch
 followed (sensor: fore, base, back, or none = clean). Prints, per bin of
 lift-off distance, the trials and the share of each outcome; --png also
 draws it (200 dpi, and a PDF beside it). Only the standard library is
-needed for the table, matplotlib for the figure.
+needed for the table; the figure needs Debian's python3-matplotlib and
+python3-numpy (run with /usr/bin/python3).
 """
 import argparse
 import collections
@@ -57,13 +58,9 @@ def main():
         rows.append((b * a.bin, n, [c[o] / n for o in outcomes]))
         print(f"{b * a.bin:4.2f}-{(b + 1) * a.bin:4.2f}   {n:6d}  " + "  ".join(f"{100 * c[o] / n:4.0f}%" for o in outcomes))
     if a.png:
-        try:
-            import matplotlib
+        import paper
 
-            matplotlib.use("Agg")
-            import matplotlib.pyplot as plt
-        except ImportError:
-            sys.exit("clean_window.py: matplotlib is missing; on Debian: apt-get install python3-matplotlib")
+        plt, _ = paper.need()
         fig, ax = plt.subplots(figsize=(7, 3.8))
         x = [r[0] + a.bin / 2 for r in rows]
         bottom = [0.0] * len(rows)
@@ -74,11 +71,9 @@ def main():
         ax.set_xlabel("reflex lift-off distance to the obstacle, stride lengths L")
         ax.set_ylabel("share of trials, %")
         ax.set_ylim(0, 100)
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, fontsize=8)
+        paper.legend_outside(ax)
         fig.tight_layout()
-        fig.savefig(a.png, dpi=200)
-        fig.savefig(os.path.splitext(a.png)[0] + ".pdf")
-        print(f"wrote {a.png}")
+        paper.save(fig, a.png)
 
 
 if __name__ == "__main__":

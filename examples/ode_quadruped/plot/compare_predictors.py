@@ -14,14 +14,22 @@ an obstacle stays below 0.025 for 5 strides; from the run's cells_<stage>.csv),
 the share of obstacle cells detected, false detections, the absorbed share,
 and the mean rate mu over strides 5-25 (before the confidence grows). Then
 the paired difference b - a with its interval and the seeds where b is better.
+--png FILE also draws each measure's two means with their intervals (200 dpi,
+and a PDF beside it). Needs Debian's python3-numpy (and python3-matplotlib
+for --png); run with /usr/bin/python3.
 """
 import argparse
 import csv
 import json
 import math
 import os
+import sys
 
-import numpy as np
+try:
+    import numpy as np
+except ImportError:
+    sys.exit(f"compare_predictors.py: python3-numpy missing for {sys.executable}. On Debian: apt-get install "
+             "python3-numpy, and run the script with Debian's /usr/bin/python3")
 
 T95 = {1: 12.71, 2: 4.30, 3: 3.18, 4: 2.78, 5: 2.57, 6: 2.45, 7: 2.36, 8: 2.31, 9: 2.26, 10: 2.23, 11: 2.20,
        12: 2.18, 13: 2.16, 14: 2.14, 15: 2.13, 19: 2.09, 29: 2.05}
@@ -67,6 +75,7 @@ def main():
     ap.add_argument("runs", nargs="+", help="detect --json files (each with its --out directory beside it, same name)")
     ap.add_argument("--a", default="lms-adaptive")
     ap.add_argument("--b", default="newton-adaptive")
+    ap.add_argument("--png", help="also draw the measures to this PNG (and a PDF beside it)")
     a = ap.parse_args()
     keys = ["error_before", "strides_to_converge", "detected_share", "false_detections", "absorbed", "early_rate"]
     data = {a.a: {k: [] for k in keys}, a.b: {k: [] for k in keys}}
@@ -102,6 +111,23 @@ def main():
         md, hd = interval(xb - xa)
         wins = "" if better_low[k] is None else str(int(np.sum((xb < xa) if better_low[k] else (xb > xa))))
         print(f"{k:22s} {ma:12.4g} ± {ha:<8.2g} {mb:12.4g} ± {hb:<8.2g} {md:12.4g} ± {hd:<8.2g}  {wins}")
+    if a.png:
+        import paper
+
+        plt, _ = paper.need()
+        fig, axes = plt.subplots(2, 3, figsize=(9, 5))
+        for ax, k in zip(axes.flat, keys):
+            for x, name, col in ((0, a.a, "tab:blue"), (1, a.b, "tab:orange")):
+                m, h = interval(np.array(data[name][k], float))
+                ax.errorbar([x], [m], yerr=[[0 if math.isnan(h) else h]], fmt="o", capsize=4, color=col, label=name)
+            ax.set_xticks([0, 1])
+            ax.set_xticklabels([a.a, a.b], fontsize=7)
+            ax.set_xlim(-0.6, 1.6)
+            ax.set_title(k.replace("_", " "))
+            ax.grid(alpha=0.3, axis="y")
+        fig.suptitle(f"{a.a} vs {a.b}: mean and 95 % t interval over {len(a.runs)} runs")
+        fig.tight_layout()
+        paper.save(fig, a.png)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: MIT
-"""Renders the PNG figures of a hurdle_quadruped scenario's --out directory.
+"""Renders the figures of a hurdle_quadruped scenario's --out directory (PNG at 200 dpi and PDF).
 
     /usr/bin/python3 examples/ode_quadruped/plot/plot_scenario.py out/learn-fixed [--cell SENSOR,PHASE]
 
@@ -19,7 +19,9 @@ Detection runs (detect, gait-switch, noise; cells_<stage>.csv, strides.csv):
   stride_division.png     raw readings of the farthest ray and their phase averages, strides 30-33 (Figs. 5.1-5.2)
   range_hip.png           the farthest ray's reading and the fore-right hip swing, strides 30-33 (Figs. 5.3-5.4)
 
-Only Debian's python3-matplotlib and python3-numpy are needed.
+Dashed lines at +-th mark the detection threshold; grey bands the strides
+or times with the obstacle ahead. Needs Debian's python3-matplotlib and
+python3-numpy (run with /usr/bin/python3).
 """
 import argparse
 import csv
@@ -27,11 +29,9 @@ import glob
 import os
 import sys
 
-import matplotlib
+import paper
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+plt, np = paper.need()
 
 
 def read_csv(path):
@@ -53,7 +53,7 @@ def read_csv(path):
 
 def meta(d):
     path = os.path.join(d, "world.csv")
-    out = {"sensors": 10, "phases": 16}
+    out = {"sensors": 10, "phases": 16, "threshold": float("nan")}
     if os.path.exists(path):
         with open(path) as f:
             for row in csv.reader(f):
@@ -64,11 +64,17 @@ def meta(d):
 
 
 def save(fig, d, name):
-    path = os.path.join(d, name)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    print(path)
+    paper.save(fig, os.path.join(d, name))
+
+
+def threshold_lines(ax, th, both=True):
+    """The detection threshold (Eq. 3.21) as dashed lines at -th (and +th)."""
+    if th is None or not np.isfinite(th):
+        return
+    ax.axhline(-th, color="tab:red", ls="--", lw=0.8, label=f"threshold ±{th:g}")
+    if both:
+        ax.axhline(th, color="tab:red", ls="--", lw=0.8)
 
 
 def cell_series(det, i, j, prefix_map):
@@ -119,18 +125,19 @@ def strongest_obstacle_cell(c, ns, np_):
     return best if best is not None else pick_cell(c, ns, np_, column="hit")
 
 
-def prediction_figure(s, title, d, name, obstacle=None):
+def prediction_figure(s, title, d, name, obstacle=None, threshold=None):
     fig, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1, 1]})
     x = s["n"]
+    if obstacle is not None:
+        paper.shade(ax[0], obstacle > 0, x, label="obstacle in the ray")
     ax[0].plot(x, s["y"], ".-", lw=0.8, ms=3, label="raw y")
     ax[0].plot(x, s["h"], "-", lw=1.2, label="expectation h")
     ax[0].plot(x, s["d"], "-", lw=1.0, label="error d = y - h")
-    if obstacle is not None and np.any(obstacle):
-        for xx in x[obstacle > 0]:
-            ax[0].axvline(xx, color="0.8", lw=3, zorder=0)
+    threshold_lines(ax[0], threshold, both=False)
     ax[0].axhline(0, color="k", lw=0.5)
+    paper.robust_ylim(ax[0], s["y"], s["h"], s["d"], include=(0,))
     ax[0].set_ylabel("normalised range")
-    ax[0].legend(loc="center right", fontsize=8)
+    paper.legend_outside(ax[0])
     ax[0].set_title(title)
     if "b" in s:
         ax[1].plot(x, s["b"], color="tab:green")
@@ -138,25 +145,27 @@ def prediction_figure(s, title, d, name, obstacle=None):
     ax[1].set_ylim(-0.05, 1.05)
     if "mu" in s:
         ax[2].plot(x, s["mu"], color="tab:red")
+        paper.robust_ylim(ax[2], s["mu"], include=(0,))
     ax[2].set_ylabel("learning rate μ")
     ax[2].set_xlabel("iteration of the cell (stride)")
     save(fig, d, name)
 
 
-def gain_figure(s, title, d, name, obstacle=None, per_stride=None):
+def gain_figure(s, title, d, name, obstacle=None, per_stride=None, threshold=None):
     rows = 3 if per_stride is not None else 2
     fig, ax = plt.subplots(rows, 1, figsize=(8, 2.6 * rows), squeeze=False)
     ax = ax[:, 0]
     x = s["n"]
+    if obstacle is not None:
+        paper.shade(ax[0], obstacle > 0, x, label="obstacle in the ray")
     ax[0].plot(x, s["d"], "-", lw=0.9, color="tab:orange", label="error d")
     fired = s["o"] != 0
     if np.any(fired):
         ax[0].stem(x[fired], s["o"][fired], linefmt="C3-", markerfmt="C3o", basefmt=" ", label="filtered output o")
-    if obstacle is not None and np.any(obstacle):
-        for xx in x[obstacle > 0]:
-            ax[0].axvline(xx, color="0.8", lw=3, zorder=0)
+    threshold_lines(ax[0], threshold)
+    paper.robust_ylim(ax[0], s["d"], s["o"][fired], include=(0,))
     ax[0].set_ylabel("normalised range")
-    ax[0].legend(loc="lower left", fontsize=8)
+    paper.legend_outside(ax[0])
     ax[0].set_title(title)
     ax[1].plot(x, s["g"], color="tab:purple")
     ax[1].set_ylabel("gain factor g")
@@ -170,7 +179,7 @@ def gain_figure(s, title, d, name, obstacle=None, per_stride=None):
             ax[2].axvline(c, color="k", ls="--", lw=0.8)
         ax[2].set_ylabel("cells detected")
         ax[2].set_xlabel("stride (all cells)")
-        ax[2].legend(fontsize=8)
+        paper.legend_outside(ax[2])
     save(fig, d, name)
 
 
@@ -179,13 +188,21 @@ def learning_figures(d, cell):
     ns, np_ = m["sensors"], m["phases"]
     det = read_csv(os.path.join(d, "detections.csv"))
     trials = read_csv(os.path.join(d, "trials.csv")) if os.path.exists(os.path.join(d, "trials.csv")) else {}
+    th = m["threshold"]
     i, j = cell if cell else pick_cell(det, ns, np_)
     s = cell_series(det, i, j, {"y": "y", "d": "d", "o": "o", "b": "b", "mu": "mu", "g": "g"})
     s["h"] = s["y"] - s["d"]
+    bl = read_csv(os.path.join(d, "bl.csv"))
+    # The obstacle was ahead (placed, not yet passed) at those times.
+    ahead = bl["obstacle_distance"] >= 0
+    k_near = np.clip(np.searchsorted(bl["time"], s["time"]), 0, len(bl["time"]) - 1)
+    obstacle = ahead[k_near].astype(float)
     tag = f"cell (sensor {i}, phase {j})"
-    prediction_figure(s, f"Prevision of {tag}: raw, expectation, error", d, "cell_prediction.png")
+    prediction_figure(s, f"Prediction of {tag}: raw, expectation, error", d, "cell_prediction.png",
+                      obstacle=obstacle, threshold=th)
     if "g" in s:
-        gain_figure(s, f"Novelty of {tag}: error, filtered output, gain", d, "cell_gain.png")
+        gain_figure(s, f"Novelty of {tag}: error, filtered output, gain", d, "cell_gain.png", obstacle=obstacle,
+                    threshold=th)
 
     # STM cells and weights of the cell, with the learning signals.
     mp_path = os.path.join(d, "map.csv")
@@ -193,6 +210,8 @@ def learning_figures(d, cell):
         mp = read_csv(mp_path)
         c = j * ns + i
         fig, ax = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+        for a in ax:
+            paper.shade(a, ahead, bl["time"], label="obstacle ahead" if a is ax[0] else None)
         ax[0].plot(mp["time"], mp[f"a{c}"], lw=0.8, label="activation x_act")
         ax[0].plot(mp["time"], mp[f"s{c}"], lw=1.2, label="STM x_stm")
         wt = read_csv(os.path.join(d, "weights.csv")) if os.path.exists(os.path.join(d, "weights.csv")) else None
@@ -209,19 +228,22 @@ def learning_figures(d, cell):
             ax[2].plot(mp["time"], w * np.abs(mp[f"s{c}"]), color="tab:olive", label="w |x_stm| of the cell")
         ax[2].plot(mp["time"], mp["bl"], color="tab:blue", lw=0.8, alpha=0.7, label="bl (all cells of the phase)")
         ax[0].set_ylabel("cell value")
-        ax[0].legend(fontsize=8, loc="upper left")
+        paper.robust_ylim(ax[0], mp[f"a{c}"], mp[f"s{c}"], include=(0,))
+        paper.legend_outside(ax[0])
         ax[0].set_title(f"Short-term memory of {tag}; dashed: learning signals (green +1, red -1)")
         ax[1].set_ylabel("weight w")
         ax[2].set_ylabel("synapse")
         ax[2].set_xlabel("time (s)")
-        ax[2].legend(fontsize=8, loc="lower left")
+        paper.legend_outside(ax[2])
         save(fig, d, "stm_weights.png")
 
     # bl and stride length.
-    bl = read_csv(os.path.join(d, "bl.csv"))
     st = read_csv(os.path.join(d, "strides.csv"))
     fig, ax = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    for a in ax:
+        paper.shade(a, ahead, bl["time"], label="obstacle ahead" if a is ax[1] else None)
     ax[0].plot(bl["time"], bl["bl"], lw=0.8)
+    paper.robust_ylim(ax[0], bl["bl"], include=(0,))
     ax[0].set_ylabel("map output bl")
     ax[0].set_title("Stride length change: the map's output (upper) and measured strides (lower)")
     normal = st["reflex"] == 0
@@ -229,7 +251,8 @@ def learning_figures(d, cell):
     ax[1].plot(st["time"][~normal], st["length"][~normal], "x", color="tab:red", ms=5, label="stride with a reflex")
     ax[1].set_ylabel("stride length (m)")
     ax[1].set_xlabel("time (s)")
-    ax[1].legend(fontsize=8)
+    paper.robust_ylim(ax[1], st["length"])
+    paper.legend_outside(ax[1])
     save(fig, d, "bl_stride.png")
 
     # Learning signals per trial.
@@ -248,7 +271,7 @@ def learning_figures(d, cell):
         ax[0].set_ylabel("learning signal δ")
         total = int(np.sum(trials["learning_signals"]))
         ax[0].set_title(f"Learning signals per trial ({total} in {len(k)} trials)")
-        ax[0].legend(fontsize=8, loc="upper right")
+        paper.legend_outside(ax[0])
         ax[1].plot(k, trials["distance"], "s", ms=4, color="tab:gray")
         ax[1].set_ylabel("start distance (m)")
         ax[2].fill_between(k, trials["bl_min"], trials["bl_max"], step="mid", alpha=0.5)
@@ -279,7 +302,7 @@ def tick_figures(d):
     ax.set_xlabel("stride (fore-right leg's stride phase)")
     ax.set_ylabel("sensor value")
     ax.set_title(f"Stride division: ray {ns}, {np_} phases per stride")
-    ax.legend(fontsize=8)
+    paper.legend_outside(ax)
     save(fig, d, "stride_division.png")
 
     fig, ax = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
@@ -310,8 +333,13 @@ def stream_figures(d, cell, gain_stages=()):
         if gaits[k] != gaits[k - 1]:
             changes.append((strides[k], gaits[k]))
     tag = f"cell (sensor {i}, phase {j})"
+    th = m["threshold"]
     # Mean |d| per stride (cells without the obstacle) of every stage.
     fig, ax = plt.subplots(figsize=(9, 4.5))
+    if "obstacle" in first:
+        obs_k = np.unique(first["stride"][first["obstacle"] > 0]).astype(int)
+        n_all = int(first["stride"].max()) + 1
+        paper.shade(ax, np.isin(np.arange(n_all), obs_k), np.arange(n_all), label="obstacle ahead")
     for name, c in stages.items():
         k = c["stride"].astype(int)
         n = int(k.max()) + 1
@@ -323,17 +351,14 @@ def stream_figures(d, cell, gain_stages=()):
             np.add.at(cnt, k[ok], 1)
         with np.errstate(invalid="ignore"):
             ax.plot(np.arange(n), err / cnt, lw=1, label=name)
+    ax.set_yscale("symlog", linthresh=0.01)
     for s, g in changes:
         ax.axvline(s, color="k", ls="--", lw=0.8)
-        ax.text(s + 0.5, ax.get_ylim()[1] * 0.9, g, fontsize=8)
-    if "obstacle" in first:
-        obs_k = np.unique(first["stride"][first["obstacle"] > 0])
-        ax.plot(obs_k, np.zeros_like(obs_k) - 0.002, "|", color="0.4", ms=6, label="obstacle ahead")
-    ax.set_yscale("symlog", linthresh=0.01)
+        ax.text(s + 0.5, 0.98, g, fontsize=8, transform=ax.get_xaxis_transform(), va="top")
     ax.set_xlabel("stride")
     ax.set_ylabel("mean |d| over the stride's cells")
-    ax.set_title("Error of each detection stage per stride")
-    ax.legend(fontsize=7, ncol=2)
+    ax.set_title("Error of each detection stage per stride (dashed: gait changes)")
+    paper.legend_outside(ax, fontsize=7)
     save(fig, d, "stride_error.png")
 
     # The error of the cell under every stage, one row each (static vs adaptive at a glance).
@@ -341,21 +366,22 @@ def stream_figures(d, cell, gain_stages=()):
     for row, (name, c) in enumerate(stages.items()):
         sel = c["phase"] == j
         x, dd, hit = c["stride"][sel], c[f"d{i}"][sel], c[f"hit{i}"][sel]
-        for xx in x[hit > 0]:
-            ax[row, 0].axvline(xx, color="0.85", lw=3, zorder=0)
+        paper.shade(ax[row, 0], hit > 0, x)
         ax[row, 0].plot(x, dd, lw=0.9, color="tab:green")
         ax[row, 0].axhline(0, color="k", lw=0.4)
+        if np.isfinite(th):
+            ax[row, 0].axhline(-th, color="tab:red", ls="--", lw=0.7)
         ax[row, 0].set_ylim(-0.25, 0.25)
         ax[row, 0].text(0.01, 0.92, name, transform=ax[row, 0].transAxes, va="top", fontsize=8)
         ax[row, 0].tick_params(labelsize=7)
-    ax[0, 0].set_title(f"Error d of {tag} per stage (grey: the obstacle in the ray)", fontsize=9)
+    ax[0, 0].set_title(f"Error d of {tag} per stage (grey: the obstacle in the ray; dashed: -threshold)", fontsize=9)
     ax[-1, 0].set_xlabel("stride")
     save(fig, d, "error_by_stage.png")
 
     for name, c in stages.items():
         s = cell_series(c, i, j, {"y": "y", "h": "h", "d": "d", "o": "o", "b": "b", "mu": "mu", "g": "g", "hit": "hit"})
         s["n"] = c["stride"][c["phase"] == j]
-        prediction_figure(s, f"{name}: {tag}", d, f"prediction_{name}.png", obstacle=s.get("hit"))
+        prediction_figure(s, f"{name}: {tag}", d, f"prediction_{name}.png", obstacle=s.get("hit"), threshold=th)
         if len(stages) <= 3 or name in gain_stages:  # the gain comparison (noise), or asked for
             k = c["stride"].astype(int)
             n = int(k.max()) + 1
@@ -367,7 +393,7 @@ def stream_figures(d, cell, gain_stages=()):
                 np.add.at(true_det, k[fired & hit], 1)
                 np.add.at(false_det, k[fired & ~hit], 1)
             gain_figure(s, f"{name}: {tag}", d, f"gain_{name}.png", obstacle=s.get("hit"),
-                        per_stride=(np.arange(n), true_det, false_det, [c0 for c0, _ in changes]))
+                        per_stride=(np.arange(n), true_det, false_det, [c0 for c0, _ in changes]), threshold=th)
 
 
 def main():

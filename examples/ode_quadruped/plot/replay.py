@@ -3,24 +3,29 @@
 """Side-view replay of one trial from a learning scenario's poses.csv.
 
     /usr/bin/python3 examples/ode_quadruped/plot/replay.py out/learn-fixed --trial 1
-        -> out/learn-fixed/replay_trial1.gif (animation) and replay_trial1.png (a strip of frames)
+        -> out/learn-fixed/replay_trial1.gif (animation), replay_trial1.png (a strip of frames, 200 dpi) and .pdf
 
 Draws the torso, the four legs (right legs dark, left legs light), the paws
 coloured by their touch sensors, the obstacle, and the ten range rays (red
 where a ray meets the obstacle). The camera follows the torso. --trial is
 1-based like the per-trial table; by default the first trial with a learning
-signal, else trial 1. Needs Debian's python3-matplotlib and python3-pil.
+signal, else trial 1. The 3D replay of any run is the replay page
+(hurdle_quadruped --poses FILE; examples/ode_quadruped/replay). Needs
+Debian's python3-matplotlib, python3-numpy and python3-pil (run with
+/usr/bin/python3).
 """
 import argparse
 import csv
 import os
 import sys
 
-import matplotlib
+import paper
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+plt, np = paper.need()
+try:
+    import PIL  # noqa: F401  (the GIF writer)
+except ImportError:
+    PIL = None
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
@@ -169,12 +174,11 @@ def main():
         Scene(ax, meta, ns).draw(P, k, label)
         ax.tick_params(labelsize=7)
     fig.tight_layout()
-    png = os.path.join(a.dir, f"replay_trial{trial}.png")
-    fig.savefig(png, dpi=100)
-    plt.close(fig)
-    print(png)
+    paper.save(fig, os.path.join(a.dir, f"replay_trial{trial}.png"))
     if a.no_gif:
         return
+    if PIL is None:
+        sys.exit("replay.py: python3-pil missing for the GIF (apt-get install python3-pil), or pass --no-gif")
     fig, ax = plt.subplots(figsize=(8, 2.9))
     scene = Scene(ax, meta, ns)
     ax.set_xlabel("x (m)")
