@@ -1,9 +1,11 @@
 #!/usr/bin/env node
 // SPDX-License-Identifier: MIT
 // Renders a stretch of a pose log's replay to MP4, headless: chromium draws
-// each frame, ffmpeg (libx264) encodes them.
+// each frame, ffmpeg (libx264) encodes them. An OUT ending in .png is one
+// still at --at S (default: when the right fore paw passes over the obstacle in trial N).
 //   node export_mp4.mjs RUN.poses.gz OUT.mp4 [--trial N | --from S --to S] [--seconds S]
 //        [--fps 30] [--speed 1] [--size 1280x720] [--chromium PATH] [--check]
+//   node export_mp4.mjs RUN.poses.gz OUT.png [--trial N | --at S] [--size 1280x720]
 // --trial N (default 1) spans trial N from 1 s before its start to 1 s after
 // its end; --speed 0.5 is slow motion; --check verifies the frame count with ffprobe.
 import { spawn, spawnSync } from 'node:child_process';
@@ -34,7 +36,8 @@ const [width, height] = [Number(m[1]), Number(m[2])];
 const fps = Number(opt.fps);
 const speed = Number(opt.speed);
 if (!(fps > 0) || !(speed > 0)) fail('--fps and --speed must be > 0');
-if (spawnSync('ffmpeg', ['-version']).status !== 0) fail('ffmpeg not found (apt-get install ffmpeg)');
+const still = out.endsWith('.png');
+if (!still && spawnSync('ffmpeg', ['-version']).status !== 0) fail('ffmpeg not found (apt-get install ffmpeg)');
 
 const { server, url } = await startServer({ [basename(log)]: log });
 const browser = await launch(opt.chromium, width, height);
@@ -53,6 +56,16 @@ try {
     if (!tr) fail(`--trial ${opt.trial}: the log has trials 1-${info.trials.length}`);
     from = tr.start - 1;
     to = (tr.end ? tr.end.t : info.duration) + 1;
+  }
+  if (still) {
+    const over = await page.evaluate((n) => window.hurdleReplay.stepOverTime(n), Number(opt.trial));
+    const at = opt.at !== undefined ? Number(opt.at) : over !== null ? over : from;
+    await page.evaluate((t) => window.hurdleReplay.seek(t), at);
+    await page.screenshot({ path: out, type: 'png' });
+    console.log(`${out}: t = ${at.toFixed(2)} s, ${width}x${height}`);
+    await browser.close();
+    server.close();
+    process.exit(0);
   }
   from = Math.max(0, from);
   to = Math.min(info.duration, to);

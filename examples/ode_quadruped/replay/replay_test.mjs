@@ -58,7 +58,7 @@ try {
   // A step-over: the first trial cleared without a signal, shortly before it ends.
   const info = await page.evaluate(() => window.hurdleReplay.info());
   const clean = info.trials.find((t) => t.end && t.end.cleared && t.end.signal === 0) || info.trials[0];
-  const at = clean.end.t - 0.35;
+  const at = (await page.evaluate((n) => window.hurdleReplay.stepOverTime(n), clean.index + 1)) ?? clean.end.t - 0.35;
   await page.evaluate((t) => window.hurdleReplay.seek(t), at);
   await new Promise((ok) => setTimeout(ok, 300));
   const box = await page.evaluate(() => window.hurdleReplay.robotScreenBox());

@@ -50,7 +50,7 @@ const scene = new THREE.Scene();
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
 const camera = new THREE.PerspectiveCamera(35, 1, 0.005, 50);
 camera.up.set(0, 0, 1);
-camera.position.set(0.3, -0.95, 0.38);
+camera.position.set(0.12, -0.85, 0.26);
 const controls = new OrbitControls(camera, renderer.domElement);
 controls.target.set(0.1, 0, 0.08);
 controls.addEventListener('change', () => { state.needsRender = true; });
@@ -486,7 +486,19 @@ window.hurdleReplay = {
       signals: log.signals.map((s) => ({ t: s.t, trial: s.trial, delta: s.delta, sensor: s.sensor })),
     };
   },
-  /// The torso's box on the screen, in CSS pixels of the page.
+  /// When the right fore paw's body passes over the obstacle in trial n (1-based), s; null if it never does.
+  stepOverTime(n) {
+    const { log } = state;
+    const tr = log.trials.find((x) => x.index === n - 1);
+    const b = log.header.bodies.findIndex((x) => x.leg === 1 && x.geoms.some((g) => g.paw));
+    if (!tr || b < 0) return null;
+    const f = log.frames;
+    for (let k = frameIndex(log, tr.start); k < f.count && (!tr.end || f.time[k] <= tr.end.t); ++k) {
+      if ((f.flags[k] & 1) && f.bodies[7 * (log.nb * k + b)] >= f.obstacle[3 * k]) return f.time[k];
+    }
+    return null;
+  },
+  /// The robot's box on the screen, in CSS pixels of the page.
   robotScreenBox() {
     const box = new THREE.Box3().setFromObject(robot);
     const r = renderer.domElement.getBoundingClientRect();
