@@ -108,6 +108,26 @@ if(HURDLE_BUILD_TESTS)
            COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:hurdle_quadruped> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/poses-test
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/replay/same_run.cmake)
   set_tests_properties(poses_same_run PROPERTIES LABELS "sim;browser" TIMEOUT 120 FIXTURES_SETUP pose_log)
+
+  # The figures (plot/): Debian's python with matplotlib and numpy draws
+  # them; without those packages a script names them instead of a traceback
+  # (python -S hides Debian's dist-packages).
+  find_program(HURDLE_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(HURDLE_SYSTEM_PYTHON)
+    execute_process(COMMAND ${HURDLE_SYSTEM_PYTHON} -c "import matplotlib, numpy" RESULT_VARIABLE has_mpl
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(has_mpl EQUAL 0)
+      add_test(NAME plots_scenario
+               COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:hurdle_quadruped> -DPYTHON=${HURDLE_SYSTEM_PYTHON}
+                       -DPLOT=${CMAKE_CURRENT_SOURCE_DIR}/plot -DWORK=${CMAKE_CURRENT_BINARY_DIR}/plots-test
+                       -P ${CMAKE_CURRENT_SOURCE_DIR}/plot/figures_test.cmake)
+      set_tests_properties(plots_scenario PROPERTIES LABELS "sim;plots" TIMEOUT 180)
+    endif()
+    add_test(NAME plots_name_missing_packages
+             COMMAND ${HURDLE_SYSTEM_PYTHON} -S ${CMAKE_CURRENT_SOURCE_DIR}/plot/plot_scenario.py .)
+    set_tests_properties(plots_name_missing_packages PROPERTIES LABELS "plots" TIMEOUT 30
+                         PASS_REGULAR_EXPRESSION "python3-numpy and python3-matplotlib missing.*apt-get install")
+  endif()
 endif()
 
 # Campaigns (hurdle_quadruped sweep), end to end: tests/campaign/sweep_cli.py.

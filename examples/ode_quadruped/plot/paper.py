@@ -24,9 +24,11 @@ def need():
     except ImportError:
         missing.append("python3-matplotlib")
     if missing:
+        other = "" if sys.executable == "/usr/bin/python3" else (
+            ", and run the script with Debian's /usr/bin/python3 (a pyenv or virtualenv python does not see "
+            "Debian's packages)")
         sys.exit(f"{script}: {' and '.join(missing)} missing for {sys.executable}. On Debian: "
-                 f"apt-get install {' '.join(missing)}, and run the script with Debian's /usr/bin/python3 "
-                 "(a pyenv or virtualenv python does not see Debian's packages)")
+                 f"apt-get install {' '.join(missing)}{other}")
     import matplotlib.pyplot as plt
     import numpy as np
 

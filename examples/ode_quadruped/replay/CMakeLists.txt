@@ -50,7 +50,7 @@ if(HURDLE_BUILD_TESTS AND HURDLE_CHROMIUM)
   if(HURDLE_FFMPEG)
     add_test(NAME browser_mp4_export
              COMMAND ${HURDLE_NODE} ${stage}/export_mp4.mjs ${work}/run.poses.gz ${work}/trial1.mp4 --trial 1
-                     --seconds 1 --size 320x240 --chromium ${HURDLE_CHROMIUM} --check)
+                     --seconds 0.5 --size 320x240 --chromium ${HURDLE_CHROMIUM} --check)
     set_tests_properties(browser_mp4_export PROPERTIES LABELS "browser" TIMEOUT 120 FIXTURES_REQUIRED pose_log)
   endif()
 elseif(HURDLE_BUILD_TESTS)

@@ -45,7 +45,7 @@ let code = 0;
 try {
   const page = await browser.newPage();
   page.on('pageerror', (e) => console.error(`page: ${e}`));
-  await page.goto(url(basename(log), '&view=video'));
+  await page.goto(url(basename(log), '&view=video&timeline=trial'));
   const st = await loaded(page);
   if (st.state !== 'ready') fail(st.text);
   const info = await page.evaluate(() => window.hurdleReplay.info());

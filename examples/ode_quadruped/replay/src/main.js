@@ -515,6 +515,7 @@ window.hurdleReplay = {
 };
 
 if (params.get('view') === 'video') document.body.classList.add('video');
+if (params.get('timeline') === 'trial') $('zoom').value = 'trial';
 resize();
 setStatus('empty', 'pick a pose log (a .poses.gz from hurdle_quadruped --poses FILE), or open this page with ?run=URL');
 if (params.has('run')) loadUrl(params.get('run'));
