@@ -53,7 +53,7 @@ void print_replay_hint(const std::string& poses, std::ostream& out) {
 #ifdef HURDLE_REPLAY_DIR
   out << "replay: node " << HURDLE_REPLAY_DIR << "/serve.mjs " << abs << "   (then open the address it prints)\n"
       << "    or open " << HURDLE_REPLAY_DIR << "/page/index.html in a browser and pick the file\n"
-      << "  mp4: node " << HURDLE_REPLAY_DIR << "/export_mp4.mjs " << abs << " replay.mp4 --trial 1\n";
+      << "  mp4: node " << HURDLE_REPLAY_DIR << "/export_mp4.mjs " << abs << " replay.mp4 [--trial N]\n";
 #else
   out << "replay: the replay page was not built (it needs node and npm; examples/ode_quadruped/README.md, "
          "\"3D replay\")\n";

@@ -7,7 +7,7 @@
 //        [--fps 30] [--speed 1] [--size 1280x720] [--chromium PATH] [--check]
 //   node export_mp4.mjs RUN.poses.gz OUT.png [--trial N | --at S] [--size 1280x720]
 // --trial N (default 1) spans trial N from 1 s before its start to 1 s after
-// its end; --speed 0.5 is slow motion; --check verifies the frame count with ffprobe.
+// its end (a run without trials: its last 10 s); --speed 0.5 is slow motion; --check verifies the frame count with ffprobe.
 import { spawn, spawnSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import { basename, resolve } from 'node:path';
@@ -53,9 +53,15 @@ try {
   let to = Number(opt.to);
   if (opt.from === undefined || opt.to === undefined) {
     const tr = info.trials.find((t) => t.index === Number(opt.trial) - 1);
-    if (!tr) fail(`--trial ${opt.trial}: the log has trials 1-${info.trials.length}`);
-    from = tr.start - 1;
-    to = (tr.end ? tr.end.t : info.duration) + 1;
+    if (tr) {
+      from = tr.start - 1;
+      to = (tr.end ? tr.end.t : info.duration) + 1;
+    } else if (info.trials.length === 0) {
+      from = info.duration - 10;  // a run without trials (walk, detect): its last 10 s
+      to = info.duration;
+    } else {
+      fail(`--trial ${opt.trial}: the log has trials 1-${info.trials.length}`);
+    }
   }
   if (still) {
     const over = await page.evaluate((n) => window.hurdleReplay.stepOverTime(n), Number(opt.trial));
