@@ -181,14 +181,14 @@ TEST_CASE("campaign: the results table names each campaign's command and total",
     nlohmann::json result = {{"success", k < 6}, {"learning_signals_total", static_cast<int>(k)}, {"fell", false}};
     runs.push_back({k, {{"index", k}, {"status", "ok"}, {"result", result}}});
   }
-  const std::string t = markdown_table({{"lf", summarize(g, runs)}}, false);
+  const std::string t = markdown_table({{"lf", summarize(g, runs), "abc1234"}}, false);
   // Wilson, 6 of 8: 0.409 .. 0.929.
-  CHECK(t.find("| lf | learn-fixed | --distance 4L..5L (2) --trials 30 | 8 | 6 | 75 % | 41-93 % | 3.5 | 0 |") !=
+  CHECK(t.find("| lf | learn-fixed | --distance 4L..5L (2) --trials 30 | 8 | 6 | 75 % | 41-93 % | 3.5 | 0 | abc1234 |") !=
         std::string::npos);
   CHECK(t.find("`hurdle_quadruped sweep learn-fixed --trials 30 --distance 4L,5L --seeds 1-3,7 --out lf`") !=
         std::string::npos);
   // Runs alternate between the points: 5L has runs 1, 3, 5, 7, of which 1, 3, 5 learned.
-  const std::string per_point = markdown_table({{"lf", summarize(g, runs)}}, true);
+  const std::string per_point = markdown_table({{"lf", summarize(g, runs), ""}}, true);
   CHECK(per_point.find("| lf | learn-fixed | --distance 5L --trials 30 | 4 | 3 |") != std::string::npos);
 }
 

@@ -467,10 +467,10 @@ std::string command_line(const Grid& grid) {
 
 std::string markdown_table(const std::vector<NamedSummary>& campaigns, bool per_point) {
   std::ostringstream out;
-  out << "| campaign | scenario | settings | runs | learned | rate | 95 % CI | median signals | falls |\n"
-      << "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  out << "| campaign | scenario | settings | runs | learned | rate | 95 % CI | median signals | falls | built from |\n"
+      << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   const auto row = [&](const std::string& name, const std::string& scenario, const std::string& settings,
-                       const nlohmann::json& g) {
+                       const nlohmann::json& g, const std::string& build) {
     const nlohmann::json& rate = g.at("rate");
     std::string signals = "-";
     if (g.contains("signals") && !g["signals"]["median"].is_null()) {
@@ -481,7 +481,8 @@ std::string markdown_table(const std::vector<NamedSummary>& campaigns, bool per_
     out << "| " << name << " | " << scenario << " | " << (settings.empty() ? "-" : settings) << " | " << g.at("runs")
         << " | " << g.at("successes") << " | " << (rate.is_null() ? "-" : percent(rate.get<double>()) + " %") << " | "
         << percent(g["wilson95"][0].get<double>()) << "-" << percent(g["wilson95"][1].get<double>()) << " % | "
-        << signals << " | " << (g.contains("falls") ? g["falls"].dump() : "-") << " |\n";
+        << signals << " | " << (g.contains("falls") ? g["falls"].dump() : "-") << " | "
+        << (build.empty() ? "-" : build) << " |\n";
   };
   for (const auto& c : campaigns) {
     const Grid grid = Grid::from_json(c.summary.at("grid"));
@@ -490,7 +491,7 @@ std::string markdown_table(const std::vector<NamedSummary>& campaigns, bool per_
       for (const auto& g : c.summary.at("groups")) {
         std::vector<std::string> at;
         for (const auto& a : grid.axes) at.push_back(a.flag + " " + g["point"][axis_name(a.flag)].get<std::string>());
-        row(c.name, grid.scenario, joined(at, " ") + (fixed.empty() ? "" : " " + fixed), g);
+        row(c.name, grid.scenario, joined(at, " ") + (fixed.empty() ? "" : " " + fixed), g, c.build);
       }
     } else {
       std::vector<std::string> axes;
@@ -498,10 +499,11 @@ std::string markdown_table(const std::vector<NamedSummary>& campaigns, bool per_
         axes.push_back(a.flag + " " + a.values.front() + (a.values.size() > 1 ? ".." + a.values.back() : "") + " (" +
                        std::to_string(a.values.size()) + ")");
       }
-      row(c.name, grid.scenario, joined(axes, ", ") + (fixed.empty() ? "" : " " + fixed), c.summary.at("total"));
+      row(c.name, grid.scenario, joined(axes, ", ") + (fixed.empty() ? "" : " " + fixed), c.summary.at("total"),
+          c.build);
     }
   }
-  out << "\nCommands (each campaign's folder is its --out):\n\n";
+  out << "\nCommands (each campaign's folder is its --out; run them with the build named in its row):\n\n";
   for (const auto& c : campaigns) {
     out << "- " << c.name << ": `" << command_line(Grid::from_json(c.summary.at("grid"))) << " --out " << c.name
         << "`\n";

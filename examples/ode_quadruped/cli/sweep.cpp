@@ -658,7 +658,16 @@ int table_main(int argc, char** argv) {
     const nlohmann::json s = nlohmann::json::parse(read_file(sf), nullptr, false);
     if (s.is_discarded() || !s.contains("grid") || !s.contains("total") || !s.contains("groups"))
       throw bad("sweep table: " + sf.string() + " is not a campaign summary");
-    campaigns.push_back({dir.filename().empty() ? dir.parent_path().filename().string() : dir.filename().string(), s});
+    // The build of the first run that recorded one: a campaign is one binary.
+    std::string build;
+    for (const auto& r : read_runs(dir / "runs.jsonl", false)) {
+      const nlohmann::json& b = r.line.value("result", nlohmann::json::object()).value("build", nlohmann::json::object());
+      if (!b.is_object() || !b.contains("git_commit")) continue;
+      build = b["git_commit"].get<std::string>().substr(0, 7) + (b.value("git_dirty", false) ? "+" : "");
+      break;
+    }
+    campaigns.push_back(
+        {dir.filename().empty() ? dir.parent_path().filename().string() : dir.filename().string(), s, build});
   }
   if (campaigns.empty()) throw bad("sweep table: no campaign directories given (sweep table DIR...)");
   std::cout << campaign::markdown_table(campaigns, per_point);

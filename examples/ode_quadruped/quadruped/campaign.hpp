@@ -96,10 +96,11 @@ std::string command_line(const Grid& grid);
 struct NamedSummary {
   std::string name;
   nlohmann::json summary;
+  std::string build;  ///< the commit its runs were built from, "+" if the tree was dirty; may be empty
 };
 /// A Markdown table of campaigns, one row per campaign (its total), or, with
 /// `per_point`, one per grid point: scenario, settings, runs, successes,
-/// rate with its Wilson interval, median signals, falls; then each
+/// rate with its Wilson interval, median signals, falls, build; then each
 /// campaign's command.
 std::string markdown_table(const std::vector<NamedSummary>& campaigns, bool per_point);
 

@@ -1,0 +1,21 @@
+#!/bin/sh
+# Regenerates the results table of examples/ode_quadruped/README.md (between
+# its "results-table" markers) from the campaigns' summary.json files with
+# `hurdle_quadruped sweep table`. Usage: results/update_readme_table.sh BINARY
+set -eu
+bin=${1:?usage: $0 path/to/hurdle_quadruped}
+here=$(cd "$(dirname "$0")" && pwd)
+readme="$here/../README.md"
+# The campaigns the table shows, newest configuration first.
+campaigns="learn-fixed-kbl-1.5-20-seeds detection-trigger-10-seeds learn-many-7 learn-many-7-no-learning
+stride-gain-screen learn-fixed-20-seeds reflex-wide-hold-no-learning aibo-learn-fixed-perturbed"
+dirs=
+for c in $campaigns; do [ -f "$here/$c/summary.json" ] && dirs="$dirs $c"; done
+table=$(cd "$here" && "$bin" sweep table $dirs)
+tmp=$(mktemp "$readme.XXXXXX")
+awk -v table="$table" '
+  /<!-- results-table:begin -->/ { print; print table; skip = 1; next }
+  /<!-- results-table:end -->/ { skip = 0 }
+  !skip { print }' "$readme" > "$tmp"
+grep -q "results-table:end" "$tmp" || { rm -f "$tmp"; echo "$readme: no results-table markers" >&2; exit 1; }
+mv "$tmp" "$readme"
