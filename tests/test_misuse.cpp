@@ -499,7 +499,11 @@ TEST_CASE("a re-sealed state file with a value no constructor accepts is refused
   CHECK(load_state_bytes(target, resealed(good, member_value_offset(good, "x"), 0.5)).ok());
 }
 
-TEST_CASE("a 5 GiB state file is refused from its header in under 10 ms", "[misuse][io]") {
+TEST_CASE("a 5 GiB state file is refused from its header, without reading it", "[misuse][io]") {
+  // Not a speed check (these machines are shared): reading or allocating
+  // 5 GiB takes seconds at best, a refusal from the header microseconds,
+  // so a 2 s bound tells the two apart even under load (24 ms seen at a
+  // load of 7 on 2 cores).
   Controller<> c = small_controller();
   const std::string good = state_bytes(c);
   const std::string path = "hurdle_misuse_huge.state";
@@ -519,7 +523,7 @@ TEST_CASE("a 5 GiB state file is refused from its header in under 10 ms", "[misu
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     CHECK_FALSE(r.ok());
     CHECK(r.status == (declare_huge ? StateStatus::layout_mismatch : StateStatus::corrupt));
-    CHECK(ms < 10.0);
+    CHECK(ms < 2000.0);
     std::remove(path.c_str());
   }
 }
