@@ -662,7 +662,7 @@ int table_main(int argc, char** argv) {
     std::string build;
     for (const auto& r : read_runs(dir / "runs.jsonl", false)) {
       const nlohmann::json& b = r.line.value("result", nlohmann::json::object()).value("build", nlohmann::json::object());
-      if (!b.is_object() || !b.contains("git_commit")) continue;
+      if (!b.is_object() || !b.contains("git_commit") || !b["git_commit"].is_string()) continue;
       build = b["git_commit"].get<std::string>().substr(0, 7) + (b.value("git_dirty", false) ? "+" : "");
       break;
     }
