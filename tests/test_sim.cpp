@@ -174,7 +174,7 @@ TEST_CASE("learn-fixed: learned from at least 4 of 5 starts over a stride, 2 see
   // gait in five different phases, and two seeds, each of which also draws
   // the world's variations (friction, servo gain, obstacle, start and
   // heading per trial). Learned: no signal and every trial cleared in the
-  // last 6 of 12 trials. Issue 17 asks for >= 95 % over a stride in a
+  // last 6 of 12 trials. The goal is >= 95 % over a stride in a
   // campaign (docs/learning.md); a unit test can only check that a
   // 10-run grid is not far below it: >= 8 of 10 (a run fails alone about
   // 1 time in 15 there; 3 or more of 10 fail with probability ~3 %).

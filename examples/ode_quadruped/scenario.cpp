@@ -562,7 +562,7 @@ std::vector<std::string> scenario_names() {
 }
 
 std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario) {
-  // learn-many's plan is 250 trials long (issue 17: "at most 250"); every
+  // learn-many's plan is 250 trials long (7 positions drawn at random: ~35 each); every
   // other setting is the general configuration.
   if (scenario == "learn-many") return {{"--trials", "250"}};
   return {};

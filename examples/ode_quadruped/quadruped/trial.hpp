@@ -94,6 +94,11 @@ struct TrialStart {
   double distance = 0.0;  ///< m, paw front to obstacle
 };
 
+/// A reflex that lifts off with the obstacle at least this many stride
+/// lengths ahead, or with none in place, was armed falsely: no obstacle
+/// within 2 L.
+constexpr double kFalseArmingStrides = 2.0;
+
 /// Observer hooks for logging; all optional (override what you need).
 /// Observers only read: a run with one is the same run as without.
 struct CorridorObserver {
@@ -114,11 +119,6 @@ struct CorridorObserver {
 ///   bool reflex_active() const       // the fore-right leg is in its reflex swing
 ///   double bl() const                // the map's output (0 for a bare CPG)
 ///   void set_stride_reference(double L)   // tells the reflex the usual stride length
-/// A reflex that lifts off with the obstacle at least this many stride
-/// lengths ahead (or with none in place) was armed falsely (issue 17: no
-/// obstacle within 2 L).
-constexpr double kFalseArmingStrides = 2.0;
-
 template <class Brain>
 class Corridor {
  public:
