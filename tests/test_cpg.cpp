@@ -983,6 +983,72 @@ TEST_CASE("reflex on the CPG: one high swing of the right fore - then back to no
   CHECK(high == 1);
 }
 
+namespace {
+/// One approach at one stride length per 40 ticks (L = 0.1, 1 ms ticks, the
+/// swing in ticks [30, 40) as synthetic_swing), the paw at `first_lift_off`
+/// + 3 L at the approach's first lift-off and moving L per stride; then 3 s
+/// far from any obstacle, which outlasts the cool-down. Returns the paw's
+/// distance at the boosted swing's lift-off, in stride lengths (NaN if none).
+Scalar reflex_lift_off(StepOverReflex& r, Scalar first_lift_off) {
+  const Scalar L = 0.1;
+  Scalar boosted = std::nan("");
+  for (long t = 0; t < 5 * 40; ++t) {
+    // Ticks 0..29 stance, 30 the first lift-off; the paw advances uniformly.
+    const Scalar d = (first_lift_off + 3) * L - L * static_cast<Scalar>(t - 30) / 40;
+    const bool was_active = r.active();
+    (void)r.update(1e-3, d >= 0 ? d : std::nan(""), L, synthetic_swing(t));
+    if (r.active() && !was_active) boosted = d / L;
+  }
+  for (long t = 5 * 40; t < 5 * 40 + 3000; ++t) (void)r.update(1e-3, std::nan(""), L, synthetic_swing(t));
+  return boosted;
+}
+}  // namespace
+
+TEST_CASE("reflex arming hysteresis: an approach stays on the side of the bound it took", "[cpg][reflex]") {
+  // k = 1.3: the dissertation's rule boosts the first lift-off below 1.3 L,
+  // so lift-offs at ... 2.35, 1.35, 0.35 L boost 0.35 L and lift-offs at
+  // ... 2.25, 1.25, 0.25 L boost 1.25 L: a 0.1 L change of the approach
+  // moves the boosted swing by a whole stride.
+  StepOverReflex::Params p;
+  p.cooldown = 0.5;
+  SECTION("h = 0 is the fixed bound k L") {
+    StepOverReflex r(p);
+    CHECK(reflex_lift_off(r, 0.35) == hurdle_test::Approx(0.35).margin(1e-9));
+    CHECK(reflex_lift_off(r, 0.25) == hurdle_test::Approx(1.25).margin(1e-9));
+    CHECK(reflex_lift_off(r, 0.35) == hurdle_test::Approx(0.35).margin(1e-9));
+    CHECK(r.arming_shift() == 0);
+  }
+  SECTION("h = 0.2: the bound follows the last lift-off, by at most 0.2 L") {
+    p.arming_hysteresis = 0.2;
+    StepOverReflex r(p);
+    // First approach: the fixed bound, lift-off 0.35 L; c = 0.35 - 0.8 = -0.45,
+    // clamped to -0.2: the bound is now 1.1 L.
+    CHECK(reflex_lift_off(r, 0.35) == hurdle_test::Approx(0.35).margin(1e-9));
+    CHECK(r.arming_shift() == hurdle_test::Approx(-0.2).margin(1e-12));
+    // 1.25 L is beyond 1.1 L: the approach stays on the near side, 0.25 L.
+    CHECK(reflex_lift_off(r, 0.25) == hurdle_test::Approx(0.25).margin(1e-9));
+    // A lift-off at 0.7 L sets c = 0.7 - 0.8 = -0.1, the bound 1.2 L.
+    CHECK(reflex_lift_off(r, 0.7) == hurdle_test::Approx(0.7).margin(1e-9));
+    CHECK(r.arming_shift() == hurdle_test::Approx(-0.1).margin(1e-9));
+    // 1.25 L is beyond the bound 1.2 L: 0.25 L, and c = -0.2 again ...
+    CHECK(reflex_lift_off(r, 0.25) == hurdle_test::Approx(0.25).margin(1e-9));
+    // ... so at 1.05 L (below 1.1 L) the far swing is taken,
+    // c = 1.05 - 0.8 = 0.25 -> 0.2, the bound 1.5 L, and 1.35 L is kept.
+    CHECK(reflex_lift_off(r, 0.05) == hurdle_test::Approx(1.05).margin(1e-9));
+    CHECK(r.arming_shift() == hurdle_test::Approx(0.2).margin(1e-12));
+    CHECK(reflex_lift_off(r, 0.35) == hurdle_test::Approx(1.35).margin(1e-9));
+  }
+  SECTION("an arming by detection leaves the bound where it was") {
+    p.arming_hysteresis = 0.2;
+    StepOverReflex r(p);
+    CHECK(reflex_lift_off(r, 0.35) == hurdle_test::Approx(0.35).margin(1e-9));
+    REQUIRE(r.arm_from_detection());
+    for (long t = 0; t < 200; ++t) (void)r.update(1e-3, 0.05 * t, 0.1, synthetic_swing(t));
+    CHECK(r.fired_count() == 2);
+    CHECK(r.arming_shift() == hurdle_test::Approx(-0.2).margin(1e-12));
+  }
+}
+
 TEST_CASE("StepOverReflex rejects bad parameters naming them", "[cpg][reflex]") {
   auto with = [](auto edit) {
     return [edit] {
@@ -996,6 +1062,10 @@ TEST_CASE("StepOverReflex rejects bad parameters naming them", "[cpg][reflex]") 
   expect_config_error(with([](StepOverReflex::Params& p) { p.hip_boost = -0.1; }), "hip_boost");
   expect_config_error(with([](StepOverReflex::Params& p) { p.knee_boost = std::nan(""); }), "knee_boost");
   expect_config_error(with([](StepOverReflex::Params& p) { p.cooldown = -1; }), "cooldown");
+  expect_config_error(with([](StepOverReflex::Params& p) { p.arming_hysteresis = 0.5; }), "arming_hysteresis");
+  expect_config_error(with([](StepOverReflex::Params& p) { p.arming_hysteresis = -0.1; }), "arming_hysteresis");
+  expect_config_error(with([](StepOverReflex::Params& p) { p.arming_hysteresis = std::nan(""); }),
+                      "arming_hysteresis");
 }
 
 TEST_CASE("reflex hip_hold: the hip boost outlasts the touchdown - the knee's does not", "[cpg][reflex]") {

@@ -770,6 +770,7 @@ TEST_CASE("every parameter is checked at construction, naming it and its bound",
     controller_rejects([](Ctl::Params& p) { p.reflex.knee_boost = -1; }, "knee_boost", ">= 0");
     controller_rejects([](Ctl::Params& p) { p.reflex.cooldown = kInf; }, "cooldown", "finite");
     controller_rejects([](Ctl::Params& p) { p.reflex.hip_hold = -0.1; }, "hip_hold", ">= 0 s");
+    controller_rejects([](Ctl::Params& p) { p.reflex.arming_hysteresis = 0.5; }, "arming_hysteresis", "[0, 0.5)");
     controller_rejects([](Ctl::Params& p) { p.max_stride_modulation = 0; }, "max_stride_modulation", "> 0 rad");
   }
 }
@@ -869,6 +870,7 @@ std::vector<ParamSetter<typename C::Params>> scalar_fields() {
   HURDLE_FIELD(reflex.knee_boost);
   HURDLE_FIELD(reflex.cooldown);
   HURDLE_FIELD(reflex.hip_hold);
+  HURDLE_FIELD(reflex.arming_hysteresis);
 #undef HURDLE_FIELD
   return f;
 }

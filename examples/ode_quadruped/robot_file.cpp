@@ -408,10 +408,12 @@ void apply_robot(Options& o, const std::string& name_or_path) {
   gs.hind_hip_offset = f.number(g, "hind_hip_offset", "gait", -3, 3);
 
   const json& rf = f.object(j, "reflex", "");
-  f.only(rf, {"hip", "knee", "hip_hold", "distance_factor"}, "reflex");
+  f.only(rf, {"hip", "knee", "hip_hold", "distance_factor", "arming_hysteresis"}, "reflex");
   gs.reflex_hip = f.number(rf, "hip", "reflex", 0, 3);
   gs.reflex_knee = f.number(rf, "knee", "reflex", 0, 3);
   if (rf.contains("hip_hold")) gs.reflex_hip_hold = f.number(rf, "hip_hold", "reflex", 0, 5);
+  if (rf.contains("arming_hysteresis"))
+    gs.reflex_hysteresis = f.number(rf, "arming_hysteresis", "reflex", 0, 0.49);
   if (rf.contains("distance_factor")) o.trial.reflex_k = f.number(rf, "distance_factor", "reflex", 0.01, 5);
 
   const json& l = f.object(j, "learner", "");

@@ -308,6 +308,7 @@ nlohmann::json settings_json(const Options& o) {
           {"reflex_knee", o.gait.reflex_knee},
           {"reflex_hip_hold", o.gait.reflex_hip_hold},
           {"reflex_distance", o.trial.reflex_k},
+          {"reflex_hysteresis", o.gait.reflex_hysteresis},
           {"gap_strides", o.trial.gap_strides},
           {"threshold", o.learner.threshold},
           {"stride_gain", o.learner.stride_gain},

@@ -36,6 +36,9 @@ struct GaitSettings {
   /// when the CPG touches down; released there, it is pulled back ~3 cm onto
   /// the obstacle's far edge. 0 releases it at the CPG's touchdown.
   double reflex_hip_hold = 0.3;
+  /// h of hurdle::StepOverReflex::Params::arming_hysteresis, stride lengths;
+  /// 0 is the dissertation's fixed arming bound k L.
+  double reflex_hysteresis = 0.0;
   /// The reflex swing's hip amplitude is A + k_rs, whatever the stride
   /// modulation k_bl bl (hurdle::Controller::Params::reflex_ignores_modulation).
   bool reflex_ignores_modulation = true;
@@ -63,6 +66,7 @@ inline hurdle::StepOverReflex::Params reflex_params(const GaitSettings& g, doubl
   p.knee_boost = g.reflex_knee;
   p.cooldown = cooldown;
   p.hip_hold = g.reflex_hip_hold;
+  p.arming_hysteresis = g.reflex_hysteresis;
   return p;
 }
 

@@ -3,6 +3,7 @@
 /// StepOverReflex: raises one leg's knee and hip-swing amplitude for one swing near an obstacle.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "hurdle/cpg/concept.hpp"
@@ -25,7 +26,14 @@ struct ReflexBoost {
 ///      is closer to the obstacle than k·L, 0 <= distance < k · stride_length,
 ///      both in the same unit (k = 1.3, L the usual stride length). A
 ///      distance that is NaN (unknown), negative (obstacle behind) or a stride
-///      length that is not > 0 never arms;
+///      length that is not > 0 never arms. Since the swings are one stride
+///      apart, this boosts the first swing lifting off within k L: lift-offs
+///      fall in ((k - 1) L, k L], centred on (k - 1/2) L;
+///      with `arming_hysteresis` h > 0 (**beyond**, docs/departures.md) the
+///      bound moves to (k + c) L, c = clamp(d / L - (k - 1/2), -h, h), d
+///      the lift-off distance of the last distance-armed reflex swing: an
+///      approach whose lift-off sits near a bound stays on the side it
+///      took, instead of flipping by one stride between trials;
 ///   2. detection (**beyond**): the controller calls arm_from_detection() when
 ///      its own obstacle detections exceed a level of its choosing.
 ///   Triggers that arrive during the cool-down are ignored.
@@ -66,6 +74,14 @@ class StepOverReflex {
     /// (the ODE example: 0.15 s for a 30-60 ms lag); much longer and the
     /// planted leg is swept back by the whole boost at the next lift-off.
     Scalar hip_hold = 0.0;
+    /// h, in stride lengths, in [0, 0.5); 0 is the dissertation's fixed k L.
+    /// Why: an approach whose lift-off sits at k L flips, with the world's
+    /// small variations, between lift-offs one stride apart, whose errors
+    /// ask the learned stride change for opposite signs, so it never
+    /// settles. h keeps the bound at least h L from the last lift-off.
+    /// Every lift-off within h L of (k - 1/2) L stays reachable only if the
+    /// window the robot clears from is at most (1 - 2h) L wide.
+    Scalar arming_hysteresis = 0.0;
   };
 
   enum class State { kIdle, kArmed, kActive };
@@ -84,6 +100,8 @@ class StepOverReflex {
                     p_.cooldown);
     detail::require(p_.hip_hold >= 0 && std::isfinite(p_.hip_hold), where, "hip_hold", ">= 0 s and finite",
                     p_.hip_hold);
+    detail::require(p_.arming_hysteresis >= 0 && p_.arming_hysteresis < 0.5, where, "arming_hysteresis",
+                    "in [0, 0.5) stride lengths", p_.arming_hysteresis);
   }
 
   /// Advances the reflex by one tick of dt (s) and returns the boost for this tick.
@@ -97,9 +115,10 @@ class StepOverReflex {
     if (!(dt > 0) || !std::isfinite(dt)) return ReflexBoost{0, 0, Status::bad_dt};
     cooldown_left_ = cooldown_left_ > dt ? cooldown_left_ - dt : 0;
     hold_left_ = hold_left_ > dt ? hold_left_ - dt : 0;
-    if (state_ == State::kIdle && distance >= 0 && stride_length > 0 &&
-        distance < p_.distance_factor * stride_length) {
-      arm();
+    const bool distance_known =
+        distance >= 0 && std::isfinite(distance) && stride_length > 0 && std::isfinite(stride_length);
+    if (state_ == State::kIdle && distance_known && distance < (p_.distance_factor + arming_shift_) * stride_length) {
+      armed_by_distance_ = arm();
     }
     const bool lift_off = leg_in_swing && !was_in_swing_;
     const bool touch_down = !leg_in_swing && was_in_swing_;
@@ -108,6 +127,10 @@ class StepOverReflex {
     if (state_ == State::kArmed && lift_off) {
       state_ = State::kActive;
       ++fired_;
+      if (armed_by_distance_ && distance_known) {
+        const Scalar h = p_.arming_hysteresis;
+        arming_shift_ = std::clamp(distance / stride_length - (p_.distance_factor - Scalar(0.5)), -h, h);
+      }
     } else if (state_ == State::kActive && touch_down) {
       state_ = State::kIdle;
       cooldown_left_ = p_.cooldown;
@@ -119,7 +142,11 @@ class StepOverReflex {
 
   /// Arms the reflex from the robot's own detections; ignored unless idle and
   /// out of cool-down. Returns true if it armed.
-  bool arm_from_detection() noexcept { return arm(); }
+  bool arm_from_detection() noexcept {
+    const bool armed = arm();
+    if (armed) armed_by_distance_ = false;
+    return armed;
+  }
 
   /// The name of the first state member outside its range (a loaded file), or nullptr.
   const char* invalid_state() const noexcept {
@@ -128,10 +155,12 @@ class StepOverReflex {
     if (!(cooldown_left_ >= 0) || !std::isfinite(cooldown_left_)) return "reflex.cooldown_left (>= 0 s, finite)";
     if (!(hold_left_ >= 0) || !std::isfinite(hold_left_)) return "reflex.hold_left (>= 0 s, finite)";
     if (fired_ < 0) return "reflex.fired (>= 0)";
+    if (!(std::abs(arming_shift_) <= p_.arming_hysteresis)) return "reflex.arming_shift (within the arming hysteresis)";
     return nullptr;
   }
 
-  /// Back to idle with no cool-down and no hold; fired_count() is kept.
+  /// Back to idle with no cool-down and no hold; fired_count() and the
+  /// arming shift (the last lift-off's side) are kept.
   void reset() noexcept {
     state_ = State::kIdle;
     cooldown_left_ = 0;
@@ -150,6 +179,8 @@ class StepOverReflex {
   Scalar cooldown_left() const noexcept { return cooldown_left_; }
   /// Number of boosted swings so far.
   long fired_count() const noexcept { return fired_; }
+  /// c, the arming bound's shift in stride lengths: the bound is (k + c) L, |c| <= h.
+  Scalar arming_shift() const noexcept { return arming_shift_; }
   Index leg() const noexcept { return p_.leg; }
   const Params& params() const noexcept { return p_; }
 
@@ -162,6 +193,8 @@ class StepOverReflex {
     v("reflex.hold_left", hold_left_);
     v("reflex.was_in_swing", was_in_swing_);
     v("reflex.fired", fired_);
+    v("reflex.arming_shift", arming_shift_);
+    v("reflex.armed_by_distance", armed_by_distance_);
   }
   template <class V>
   void visit_state(V&& v) const {
@@ -170,6 +203,8 @@ class StepOverReflex {
     v("reflex.hold_left", hold_left_);
     v("reflex.was_in_swing", was_in_swing_);
     v("reflex.fired", fired_);
+    v("reflex.arming_shift", arming_shift_);
+    v("reflex.armed_by_distance", armed_by_distance_);
   }
 
  private:
@@ -187,6 +222,8 @@ class StepOverReflex {
   // mid-swing, not as a lift-off: a boost never covers only part of a swing.
   bool was_in_swing_ = true;
   long fired_ = 0;
+  Scalar arming_shift_ = 0;        // c, stride lengths
+  bool armed_by_distance_ = false;  // the pending arming came from the distance, not a detection
 };
 
 }  // namespace hurdle

@@ -290,10 +290,11 @@ inline void fingerprint_params(Fingerprint& f, const StepOverReflex::Params& p) 
   f.real(p.knee_boost);
   f.real(p.cooldown);
   f.real(p.hip_hold);
+  f.real(p.arming_hysteresis);
 }
 struct StepOverReflexParamsFingerprinted {
   Index leg;
-  Scalar reals[5];
+  Scalar reals[6];
 };
 static_assert(sizeof(StepOverReflex::Params) == sizeof(StepOverReflexParamsFingerprinted),
               "fingerprint every StepOverReflex::Params field");
