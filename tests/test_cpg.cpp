@@ -1004,7 +1004,7 @@ Scalar reflex_lift_off(StepOverReflex& r, Scalar first_lift_off) {
 }
 }  // namespace
 
-TEST_CASE("reflex arming hysteresis: an approach stays on the side of the bound it took", "[cpg][reflex]") {
+TEST_CASE("reflex arming hysteresis: an approach stays on the near side it took", "[cpg][reflex]") {
   // k = 1.3: the dissertation's rule boosts the first lift-off below 1.3 L,
   // so lift-offs at ... 2.35, 1.35, 0.35 L boost 0.35 L and lift-offs at
   // ... 2.25, 1.25, 0.25 L boost 1.25 L: a 0.1 L change of the approach
@@ -1018,7 +1018,7 @@ TEST_CASE("reflex arming hysteresis: an approach stays on the side of the bound 
     CHECK(reflex_lift_off(r, 0.35) == hurdle_test::Approx(0.35).margin(1e-9));
     CHECK(r.arming_shift() == 0);
   }
-  SECTION("h = 0.2: the bound follows the last lift-off, by at most 0.2 L") {
+  SECTION("h = 0.2: after a near-side lift-off the bound comes closer, by at most 0.2 L") {
     p.arming_hysteresis = 0.2;
     StepOverReflex r(p);
     // First approach: the fixed bound, lift-off 0.35 L; c = 0.35 - 0.8 = -0.45,
@@ -1032,18 +1032,19 @@ TEST_CASE("reflex arming hysteresis: an approach stays on the side of the bound 
     CHECK(r.arming_shift() == hurdle_test::Approx(-0.1).margin(1e-9));
     // 1.25 L is beyond the bound 1.2 L: 0.25 L, and c = -0.2 again ...
     CHECK(reflex_lift_off(r, 0.25) == hurdle_test::Approx(0.25).margin(1e-9));
-    // ... so at 1.05 L (below 1.1 L) the far swing is taken,
-    // c = 1.05 - 0.8 = 0.25 -> 0.2, the bound 1.5 L, and 1.35 L is kept.
+    // ... so at 1.05 L (below 1.1 L) the far swing is taken; c = 1.05 - 0.8
+    // = 0.25 is clamped to 0: the bound is back at k L = 1.3 L, never beyond,
+    // and 1.35 L is let go for 0.35 L.
     CHECK(reflex_lift_off(r, 0.05) == hurdle_test::Approx(1.05).margin(1e-9));
-    CHECK(r.arming_shift() == hurdle_test::Approx(0.2).margin(1e-12));
-    CHECK(reflex_lift_off(r, 0.35) == hurdle_test::Approx(1.35).margin(1e-9));
+    CHECK(r.arming_shift() == 0);
+    CHECK(reflex_lift_off(r, 0.35) == hurdle_test::Approx(0.35).margin(1e-9));
   }
   SECTION("an arming by detection leaves the bound where it was") {
     p.arming_hysteresis = 0.2;
     StepOverReflex r(p);
     CHECK(reflex_lift_off(r, 0.35) == hurdle_test::Approx(0.35).margin(1e-9));
     REQUIRE(r.arm_from_detection());
-    for (long t = 0; t < 200; ++t) (void)r.update(1e-3, 0.05 * t, 0.1, synthetic_swing(t));
+    for (long t = 0; t < 200; ++t) (void)r.update(1e-3, 0.05 * static_cast<Scalar>(t), 0.1, synthetic_swing(t));
     CHECK(r.fired_count() == 2);
     CHECK(r.arming_shift() == hurdle_test::Approx(-0.2).margin(1e-12));
   }

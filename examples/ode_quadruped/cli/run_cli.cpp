@@ -186,8 +186,8 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 5.0));
   app->add_option("--reflex-hysteresis", o.gait.reflex_hysteresis,
-                  "h, stride lengths: the reflex's arming bound (k + c) L follows the last lift-off, |c| <= h "
-                  "(0: the dissertation's fixed k L; docs/departures.md)")
+                  "h, stride lengths: after a near-side lift-off the reflex's arming bound (k + c) L comes "
+                  "closer, -h <= c <= 0 (0: the dissertation's fixed k L; docs/departures.md)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.49));
   app->add_flag("--reflex-with-modulation{false}", o.gait.reflex_ignores_modulation,

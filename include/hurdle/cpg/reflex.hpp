@@ -30,10 +30,11 @@ struct ReflexBoost {
 ///      apart, this boosts the first swing lifting off within k L: lift-offs
 ///      fall in ((k - 1) L, k L], centred on (k - 1/2) L;
 ///      with `arming_hysteresis` h > 0 (**beyond**, docs/departures.md) the
-///      bound moves to (k + c) L, c = clamp(d / L - (k - 1/2), -h, h), d
+///      bound moves to (k + c) L, c = clamp(d / L - (k - 1/2), -h, 0), d
 ///      the lift-off distance of the last distance-armed reflex swing: an
-///      approach whose lift-off sits near a bound stays on the side it
-///      took, instead of flipping by one stride between trials;
+///      approach whose last lift-off was on the near side stays there,
+///      instead of flipping by one stride between trials. The bound never
+///      goes beyond k L: farther lift-offs give touches of either sign;
 ///   2. detection (**beyond**): the controller calls arm_from_detection() when
 ///      its own obstacle detections exceed a level of its choosing.
 ///   Triggers that arrive during the cool-down are ignored.
@@ -76,11 +77,12 @@ class StepOverReflex {
     Scalar hip_hold = 0.0;
     /// h, in stride lengths, in [0, 0.5); 0 is the dissertation's fixed k L.
     /// Why: an approach whose lift-off sits at k L flips, with the world's
-    /// small variations, between lift-offs one stride apart, whose errors
+    /// small variations, between lift-offs one stride apart, whose touches
     /// ask the learned stride change for opposite signs, so it never
-    /// settles. h keeps the bound at least h L from the last lift-off.
-    /// Every lift-off within h L of (k - 1/2) L stays reachable only if the
-    /// window the robot clears from is at most (1 - 2h) L wide.
+    /// settles. After a near-side lift-off the bound comes closer, by at
+    /// most h L, and keeps the next approaches on that side. It never moves
+    /// beyond k L: the ODE example's lift-offs beyond ~1.45 L gave touches
+    /// of the wrong sign (docs/learning.md §10).
     Scalar arming_hysteresis = 0.0;
   };
 
@@ -129,7 +131,7 @@ class StepOverReflex {
       ++fired_;
       if (armed_by_distance_ && distance_known) {
         const Scalar h = p_.arming_hysteresis;
-        arming_shift_ = std::clamp(distance / stride_length - (p_.distance_factor - Scalar(0.5)), -h, h);
+        arming_shift_ = std::clamp(distance / stride_length - (p_.distance_factor - Scalar(0.5)), -h, Scalar(0));
       }
     } else if (state_ == State::kActive && touch_down) {
       state_ = State::kIdle;
@@ -155,7 +157,8 @@ class StepOverReflex {
     if (!(cooldown_left_ >= 0) || !std::isfinite(cooldown_left_)) return "reflex.cooldown_left (>= 0 s, finite)";
     if (!(hold_left_ >= 0) || !std::isfinite(hold_left_)) return "reflex.hold_left (>= 0 s, finite)";
     if (fired_ < 0) return "reflex.fired (>= 0)";
-    if (!(std::abs(arming_shift_) <= p_.arming_hysteresis)) return "reflex.arming_shift (within the arming hysteresis)";
+    if (!(arming_shift_ <= 0 && arming_shift_ >= -p_.arming_hysteresis))
+      return "reflex.arming_shift (in [-arming_hysteresis, 0])";
     return nullptr;
   }
 
@@ -179,7 +182,7 @@ class StepOverReflex {
   Scalar cooldown_left() const noexcept { return cooldown_left_; }
   /// Number of boosted swings so far.
   long fired_count() const noexcept { return fired_; }
-  /// c, the arming bound's shift in stride lengths: the bound is (k + c) L, |c| <= h.
+  /// c, the arming bound's shift in stride lengths: the bound is (k + c) L, -h <= c <= 0.
   Scalar arming_shift() const noexcept { return arming_shift_; }
   Index leg() const noexcept { return p_.leg; }
   const Params& params() const noexcept { return p_; }
