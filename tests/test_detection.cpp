@@ -203,20 +203,21 @@ TEST_CASE("The Gaussian gain silences a gait change after one activation - the c
 
 TEST_CASE("detail::all_finite flags an infinity or a NaN at any position", "[detection]") {
   // One sum of x - x instead of a test per value: every position of
-  // vectors of 0-11 values, each kind of non-finite value, and huge finite
-  // ones (x - x is 0 for them too).
+  // vectors of 0-11 values (a packet loop and its tail), each kind of
+  // non-finite value, and huge finite ones (x - x is 0 for them too).
   const Scalar bad[] = {std::numeric_limits<Scalar>::infinity(), -std::numeric_limits<Scalar>::infinity(),
                         std::numeric_limits<Scalar>::quiet_NaN()};
   for (Index n = 0; n <= 11; ++n) {
     Vector v = Vector::Constant(n, 0.5);
     if (n > 0) v(0) = std::numeric_limits<Scalar>::max();
     if (n > 1) v(n - 1) = -std::numeric_limits<Scalar>::max();
-    REQUIRE(detail::all_finite(v.data(), n));
+    REQUIRE(detail::all_finite(v));
     for (Index k = 0; k < n; ++k) {
       for (const Scalar b : bad) {
         Vector w = v;
         w(k) = b;
-        REQUIRE_FALSE(detail::all_finite(w.data(), n));
+        REQUIRE_FALSE(detail::all_finite(w));
+        REQUIRE(detail::max_abs_or_inf(w) == std::numeric_limits<Scalar>::infinity());
       }
     }
   }

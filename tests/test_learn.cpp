@@ -23,7 +23,6 @@ inline int eigen_assert_failures = 0;
 #include <type_traits>
 #include <vector>
 
-#include "hurdle/detail/exp_bounded.hpp"
 #include "hurdle/learn/stm_map.hpp"
 #include "support/status.hpp"
 #include "support/catch.hpp"
@@ -197,7 +196,6 @@ TEST_CASE("a tick thousands of times tau_stm puts the memory on the activation",
   // T_s = 1e-6 s: tau_stm <= 3e-6 s, so a 10 ms tick is y = dt / tau_stm
   // >= 3333 and e^{-y} = 0 in double: after every tick x_stm = x_act. The
   // activation is the exact linear step, x_act = 1 - e^{-n dt / tau_act}.
-  // (Found by the fuzzer: e^{-y} past exp_bounded's range was garbage.)
   StmMap::Params p;
   p.stm_time_scale = 1e-6;
   StmMap m(GridShape{2, 1, 0}, p);
@@ -695,8 +693,8 @@ Scalar max_abs_diff(const Vector& a, const Vector& b) { return (a - b).cwiseAbs(
 }  // namespace
 
 TEST_CASE("integrate matches the straightforward per-cell formula - every dt regime and size", "[learn][stm]") {
-  // 0.5 and 1 ms take the 5-term series of e^{-y}, 5 ms the 8-term one,
-  // 20 and 50 ms detail::exp_bounded; 7 x 3 = 21 cells end in a partial block.
+  // 0.5, 1 and 5 ms take the series of e^{-y}, 20 and 50 ms the
+  // exponential; 7 x 3 = 21 cells make odd numbers of live cells.
   const GridShape shapes[] = {{10, 16, 0}, {5, 40, 0}, {7, 3, 0}};
   const Scalar dts[] = {5e-4, 1e-3, 5e-3, 2e-2, 5e-2};
   std::mt19937 rng(6);
@@ -740,40 +738,14 @@ TEST_CASE("integrate matches the straightforward per-cell formula - every dt reg
       }
       INFO("cells " << shape.cells() << ", dt " << dt << ": cells " << worst_cell << ", w " << worst_w << ", bl "
                     << worst_bl);
-      // Rounding only: the series and exp_bounded against libm's exp.
+      // Rounding only: the series against libm's exp, the logistic's
+      // denominator multiplied out.
       CHECK(worst_cell < 1e-14);
       CHECK(worst_w < 1e-12);
       CHECK(worst_bl < 1e-13);
       CHECK(m.weights().cwiseAbs().maxCoeff() > 0.1);  // the signals did reach the weights
     }
   }
-}
-
-TEST_CASE("detail::exp_bounded is within 1 ulp of std::exp", "[learn][stm]") {
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<Scalar> wide(-40.0, 40.0);
-  std::uniform_real_distribution<Scalar> narrow(-0.5, 0.5);
-  Scalar worst = 0;
-  for (int k = 0; k < 400000; ++k) {
-    const Scalar x = k % 2 ? wide(rng) : narrow(rng);
-    const Scalar e = std::exp(x);
-    worst = std::max(worst, std::abs(hurdle::detail::exp_bounded(x) - e) / e);
-  }
-  for (const Scalar x : {0.0, -0.0, 1e-300, -1e-20, 40.0, -40.0, 700.0, -700.0}) {
-    const Scalar e = std::exp(x);
-    worst = std::max(worst, std::abs(hurdle::detail::exp_bounded(x) - e) / e);
-  }
-  INFO("largest relative difference " << worst);
-  CHECK(worst <= std::numeric_limits<Scalar>::epsilon());
-  // The n-value form (two lanes at a time under GCC and Clang) gives the
-  // scalar form's results bit for bit, odd tail included.
-  std::vector<Scalar> x(1001);
-  for (Scalar& v : x) v = wide(rng);
-  std::vector<Scalar> y(x.size());
-  hurdle::detail::exp_bounded(static_cast<Index>(x.size()), x.data(), y.data());
-  int unequal = 0;
-  for (std::size_t k = 0; k < x.size(); ++k) unequal += y[k] == hurdle::detail::exp_bounded(x[k]) ? 0 : 1;
-  CHECK(unequal == 0);
 }
 
 TEST_CASE("every accepted extreme parameter keeps the whole map finite", "[learn][config]") {

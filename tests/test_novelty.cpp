@@ -10,7 +10,6 @@
 #include <string>
 #include <vector>
 
-#include "hurdle/detail/exp_table.hpp"
 #include "hurdle/detection.hpp"
 #include "hurdle/novelty/confidence_gain.hpp"
 #include "hurdle/novelty/gaussian_gain.hpp"
@@ -23,15 +22,6 @@ using namespace hurdle;
 using hurdle_test::Approx;
 
 namespace {
-
-/// Distance in units in the last place between two positive finite doubles
-/// (their bit patterns, as integers, are in the same order as the values).
-std::int64_t ulps_apart(Scalar a, Scalar b) {
-  std::int64_t ia = 0, ib = 0;
-  std::memcpy(&ia, &a, sizeof ia);
-  std::memcpy(&ib, &b, sizeof ib);
-  return ia > ib ? ia - ib : ib - ia;
-}
 
 }  // namespace
 
@@ -205,31 +195,36 @@ TEST_CASE("GainRule concept accepts the models and rejects others", "[novelty][c
 #endif
 }
 
-TEST_CASE("The Gaussian gain's inline exp is within 1 ulp of std::exp over [-40, 0]", "[novelty][gaussian]") {
-  // The range the gain uses: x = -(d - mu)^2 / (2 sigma^2) <= 0, clamped at
-  // -40, below which -1/2 + e^x rounds to -1/2 whatever e^x is.
-  std::vector<Scalar> x;
-  for (int k = 0; k <= 40000; ++k) x.push_back(-40.0 * k / 40000.0);  // includes -40 and 0
+TEST_CASE("The Gaussian gain's update equals F of Eq. 3.23 from std::exp, over the whole exponent range", "[novelty][gaussian]") {
+  // x = -(d - mu)^2 / (2 sigma^2) from 0 down past the floor at -40, below
+  // which -1/2 + e^x rounds to -1/2: every F the update uses, 5 and 10 cells
+  // at a time (a packet loop and its tail), against the closed form.
+  GaussianGain::Params params;
+  params.mean = 0.02;
+  params.sigma = 0.1;
+  params.bounds.max_gain = 4.0;
+  params.bounds.min_gain = 1e-9;
   std::mt19937 rng(17);
-  std::uniform_real_distribution<Scalar> uni(-40.0, 0.0), small(-1e-3, 0.0);
-  for (int k = 0; k < 20000; ++k) x.push_back(uni(rng));
-  for (int k = 0; k < 2000; ++k) x.push_back(small(rng));  // F near +1/2
-  std::int64_t worst = 0;
-  for (const Scalar v : x) worst = std::max(worst, ulps_apart(detail::exp_table(v), std::exp(v)));
-  CHECK(worst <= 1);
-  CHECK(detail::exp_table(0.0) == 1.0);
-  CHECK(detail::exp_table(-std::log(2.0) * 3) == Approx(0.125).epsilon(2.3e-16));
-#if HURDLE_HAVE_LANES
-  // The two-lane form gives the scalar form's bits.
-  std::size_t same = 0;
-  for (std::size_t k = 0; k + 1 < x.size(); k += 2) {
-    const detail::Double2 y = detail::exp_table2(detail::Double2{x[k], x[k + 1]});
-    same += (y[0] == detail::exp_table(x[k]) ? 1 : 0) + (y[1] == detail::exp_table(x[k + 1]) ? 1 : 0);
+  std::uniform_real_distribution<Scalar> uni(-1.0, 1.0);
+  Scalar worst = 0;
+  for (const Index sensors : {Index{5}, Index{10}}) {
+    for (int it = 0; it < 2000; ++it) {
+      GaussianGain gain(GridShape{sensors, 1, 0}, params);
+      Vector d(sensors);
+      for (Index i = 0; i < sensors; ++i) d(i) = params.mean + uni(rng) * (it % 4 == 0 ? 1.0 : 0.3);
+      REQUIRE(hurdle_test::ok(gain.update(0, d, Vector::Zero(sensors))));
+      for (Index i = 0; i < sensors; ++i) {
+        const Scalar x = -(d(i) - params.mean) * (d(i) - params.mean) / (2 * params.sigma * params.sigma);
+        const Scalar f = std::exp(x) - 0.5;
+        worst = std::max({worst, std::abs(gain.factor(d(i)) - f), std::abs(gain.gains()(i) - (1.0 + 1.5 * f))});
+      }
+    }
   }
-  CHECK(same == x.size() / 2 * 2);
-#endif
-  // e^-40 = 4.2e-18 is below half an ulp of 1/2 (2^-55 = 2.8e-17).
-  CHECK(detail::exp_table(-40.0) - 0.5 == -0.5);
+  CHECK(worst <= 4 * std::numeric_limits<Scalar>::epsilon());
+  // e^-40 = 4.2e-18 is below half an ulp of 1/2 (2^-55 = 2.8e-17): the floor changes no F.
+  GaussianGain gain(GridShape{1, 1, 0}, GaussianGain::Params{});
+  CHECK(gain.factor(0.1 * std::sqrt(80.0)) == -0.5);
+  CHECK(gain.factor(1e6) == -0.5);
   CHECK(std::exp(-38.0) - 0.5 > -0.5);
 }
 
@@ -284,7 +279,7 @@ TEST_CASE("The Gaussian gain update matches g (1 + alpha F) with libm's exp to 4
   }
 }
 
-TEST_CASE("The confidence gain's two-lane pass equals clamp(g (1 + alpha (beta - 1/2))) to the bit", "[novelty][confidence]") {
+TEST_CASE("The confidence gain equals clamp(g (1 + alpha (beta - 1/2))) per cell (Eq. 3.22)", "[novelty][confidence]") {
   ConfidenceGain::Params params;
   params.bounds.rate = 1.7;
   params.bounds.max_gain = 1.5;
@@ -307,7 +302,8 @@ TEST_CASE("The confidence gain's two-lane pass equals clamp(g (1 + alpha (beta -
         const Scalar next = g[c] * (1.0 + params.bounds.rate * (beta(i) - 0.5));
         g[c] = next < params.bounds.min_gain ? params.bounds.min_gain
                                              : (next > params.bounds.max_gain ? params.bounds.max_gain : next);
-        REQUIRE(gain.gains()(c) == g[c]);
+        REQUIRE(gain.gains()(c) == Approx(g[c]).epsilon(4e-16));
+        g[c] = gain.gains()(c);  // each step checked from the gain it was taken from
         floored += g[c] == params.bounds.min_gain ? 1 : 0;
         capped += g[c] == params.bounds.max_gain ? 1 : 0;
       }
@@ -317,10 +313,10 @@ TEST_CASE("The confidence gain's two-lane pass equals clamp(g (1 + alpha (beta -
   }
 }
 
-TEST_CASE("The stage's d = y - h and thresholded o = g d equal the plain formulas to the bit", "[novelty][detection]") {
+TEST_CASE("The stage's d = y - h and thresholded o = g d equal Eqs. 3.2 and 3.21 per cell", "[novelty][detection]") {
   // Eq. 3.2 and Eq. 3.21 per cell from the stage's own h and the gains
-  // before the update, at 5 (a scalar tail) and 10 cells, both polarities,
-  // through the warm-up.
+  // before the update, at 5 (a packet tail) and 10 cells, both polarities,
+  // through the warm-up. One subtraction and one product per cell: exact.
   using Stage = DetectionStage<Lms, ConfidenceRate, GaussianGain>;
   for (const Index sensors : {Index{5}, Index{10}}) {
     for (const Polarity polarity : {Polarity::both, Polarity::nearer}) {

@@ -496,11 +496,11 @@ TEST_CASE("forget_add_regularise equals the inverse of lambda H + u u^T + rho e_
   }
 }
 
-TEST_CASE("ConfidenceRate's two-lane pass equals the plain per-cell formula to the bit", "[predict][rate]") {
-  // The schedule of Eqs. 3.17-3.19 written out per cell, with its own ring
-  // of |d| and the window summed slot 0, 1, ... in order (the schedule's
-  // order): the same operations per cell, so equality is exact. 5 and 7
-  // cells leave a scalar tail after the pairs; window 3 and 5, 2 phases.
+TEST_CASE("ConfidenceRate equals Eqs. 3.17-3.19 written out per cell", "[predict][rate]") {
+  // The schedule per cell with its own ring of |d|, each iteration checked
+  // from the schedule's own previous state, so the tolerance is one
+  // iteration's rounding. 5 and 7 cells leave a packet tail; window 3 and
+  // 5, 2 phases.
   for (const Index sensors : {Index{5}, Index{7}, Index{10}}) {
     for (const Index window : {Index{3}, Index{5}}) {
       const GridShape shape{sensors, 2, 1};
@@ -531,9 +531,10 @@ TEST_CASE("ConfidenceRate's two-lane pass equals the plain per-cell formula to t
           for (Index r = 0; r < filled; ++r) sum += ring[c * window + r];
           e[c] = std::min(sum / static_cast<Scalar>(filled), 1.0);
           beta[c] = params.alpha1 * (1.0 - e[c]) * (1.0 - e[c]) * beta[c] + refill;
-          REQUIRE(mu(i) == expected_mu);
-          REQUIRE(rate.mean_error()(c) == e[c]);
-          REQUIRE(rate.confidence()(c) == beta[c]);
+          REQUIRE(mu(i) == Approx(expected_mu).epsilon(1e-15));
+          REQUIRE(rate.mean_error()(c) == Approx(e[c]).epsilon(1e-15));
+          REQUIRE(rate.confidence()(c) == Approx(beta[c]).epsilon(1e-15));
+          beta[c] = rate.confidence()(c);
         }
       }
       CHECK(rate.iterations()(0) == 60.0);
@@ -541,9 +542,9 @@ TEST_CASE("ConfidenceRate's two-lane pass equals the plain per-cell formula to t
   }
 }
 
-TEST_CASE("affine_predict and affine_step equal the plain per-cell loops to the bit", "[predict][lms]") {
-  // Two cells per pass (and two inputs per lane) with a cell and an input
-  // left over for odd sizes: 5, 7 and 10 cells, 9 and 11 inputs.
+TEST_CASE("affine_predict and affine_step are Eq. 3.3 and the rank-1 step W_j += u (mu .* d)^T", "[predict][lms]") {
+  // Per cell and input, at sizes with a packet tail: 5, 7 and 10 cells,
+  // 9 and 11 inputs; each phase checked from the grid's own weights.
   std::mt19937 rng(23);
   std::uniform_real_distribution<Scalar> uni(-1.0, 1.0);
   for (const Index sensors : {Index{5}, Index{7}, Index{10}}) {
@@ -563,20 +564,22 @@ TEST_CASE("affine_predict and affine_step equal the plain per-cell loops to the 
       }
       for (Index j = 0; j < 3; ++j) {
         detail::affine_predict(w, sensors, j, u, h);
-        detail::rate_times_error(sensors, mu.data(), d.data(), step.data());
+        const Scalar largest = detail::capped_rate_times_error(mu, d, detail::kMaxStepFraction, step);
+        CHECK(largest == step.cwiseAbs().maxCoeff());
         detail::affine_step(w, sensors, j, u, step);
         for (Index i = 0; i < sensors; ++i) {
           const Index c = j * sensors + i;
           Scalar sum = 0.0;
           for (Index k = 0; k < n; ++k) sum += expected_w(k, c) * u(k);
-          REQUIRE(h(i) == sum);
+          REQUIRE(h(i) == Approx(sum).margin(1e-14));
           const Scalar s = mu(i) * d(i);
           REQUIRE(step(i) == s);
           for (Index k = 0; k < n; ++k) expected_w(k, c) += s * u(k);
         }
         for (Index c = 0; c < w.cols(); ++c) {
-          for (Index k = 0; k < n; ++k) REQUIRE(w(k, c) == expected_w(k, c));
+          for (Index k = 0; k < n; ++k) REQUIRE(w(k, c) == Approx(expected_w(k, c)).margin(1e-15));
         }
+        expected_w = w;
       }
     }
   }

@@ -333,10 +333,9 @@ TEST_CASE("add and reset never allocate", "[raw]") {
   CHECK(d.rejected_samples() == 5);
 }
 
-TEST_CASE("a published record equals the Eigen expressions of its formula to the bit", "[raw]") {
-  // publish() and the running maximum are plain loops: the same operations
-  // per element as (sum / ticks - offset) .* inv_scale and
-  // (sum / ticks) ./ max clamped to [0, 1], and max = max(max, y).
+TEST_CASE("a published record equals Eq. 3.1's averages, normalised", "[raw]") {
+  // (sum / ticks - offset) ./ scale and (sum / ticks) ./ max clamped to
+  // [0, 1], with max = max(max, y), accumulated independently here.
   const GridShape shape{5, 4, 3};
   StrideDivider::Params p;
   p.feature_offset = vec({0.1, -0.2, 0.3});
@@ -363,9 +362,9 @@ TEST_CASE("a published record equals the Eigen expressions of its formula to the
         const Scalar inv = 1.0 / static_cast<Scalar>(ticks);
         const Vector x = (feature_sum * inv - p.feature_offset).cwiseProduct(p.feature_scale.cwiseInverse());
         const Vector r = (range_sum * inv).cwiseQuotient(range_max).cwiseMax(0.0).cwiseMin(1.0);
-        for (hurdle::Index k = 0; k < 3; ++k) REQUIRE(raw.features()(k) == x(k));
-        for (hurdle::Index k = 0; k < 3; ++k) REQUIRE(raw.inputs()(k + 1) == x(k));
-        for (hurdle::Index i = 0; i < 5; ++i) REQUIRE(raw.ranges()(i) == r(i));
+        for (hurdle::Index k = 0; k < 3; ++k) REQUIRE(raw.features()(k) == Approx(x(k)).margin(1e-15));
+        for (hurdle::Index k = 0; k < 3; ++k) REQUIRE(raw.inputs()(k + 1) == raw.features()(k));
+        for (hurdle::Index i = 0; i < 5; ++i) REQUIRE(raw.ranges()(i) == Approx(r(i)).margin(1e-15));
         ++published;
       }
       whole = true;

@@ -331,15 +331,9 @@ class Controller {
   }
 
   /// Every range in [min_range, max_range] and every |feature| <= max_feature.
-  /// One pass each with the tests and-ed, not Eigen's three reductions: this
-  /// runs on every tick and its result is almost always true.
   bool within_limits(const ConstVectorView& features, const ConstVectorView& ranges) const noexcept {
-    bool ok = true;
-    const Scalar* r = ranges.data();
-    for (Index i = 0; i < ranges.size(); ++i) ok &= (r[i] >= params_.min_range) & (r[i] <= params_.max_range);
-    const Scalar* f = features.data();
-    for (Index k = 0; k < features.size(); ++k) ok &= std::abs(f[k]) <= params_.max_feature;
-    return ok;
+    return (ranges.array() >= params_.min_range).all() && (ranges.array() <= params_.max_range).all() &&
+           (features.array().abs() <= params_.max_feature).all();
   }
 
   template <class Segment>

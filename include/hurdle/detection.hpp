@@ -8,7 +8,6 @@
 #include <limits>
 
 #include "hurdle/detail/finite.hpp"
-#include "hurdle/detail/lanes.hpp"
 #include "hurdle/detail/traits.hpp"
 #include "hurdle/novelty/concept.hpp"
 #include "hurdle/predict/concept.hpp"
@@ -115,18 +114,18 @@ class DetectionStage {
 
     using detail::status_of;
     if (status_of([&] { return predictor_.predict(j, u, h_); }) != Status::ok) return DetectionStatus::refused;
-    if (!subtract(ns, y.data(), h_.data(), d_.data())) return DetectionStatus::refused;
+    d_ = y - h_;  // Eq. 3.2
+    if (!detail::all_finite(d_)) return DetectionStatus::refused;
     if (status_of([&] { return predictor_.observe(j, u); }) != Status::ok) return DetectionStatus::refused;
     const Scalar eta = predictor_.max_rate(j);
     if (status_of([&] { return rate_.update(j, d_, eta, mu_); }) != Status::ok) return DetectionStatus::refused;
     if (status_of([&] { return predictor_.learn(j, u, d_, mu_); }) != Status::ok) return DetectionStatus::refused;
 
-    // Plain copies: at 5-10 cells Eigen's segment assignment cost ~3 ns each.
-    std::copy_n(h_.data(), ns, predictions_.data() + first);
-    std::copy_n(d_.data(), ns, errors_.data() + first);
-    std::copy_n(mu_.data(), ns, rates_.data() + first);
+    predictions_.segment(first, ns) = h_;
+    errors_.segment(first, ns) = d_;
+    rates_.segment(first, ns) = mu_;
     const bool warm = iterations_(j) >= static_cast<Scalar>(params_.warmup_iterations);
-    apply_threshold(ns, warm, gain_.gains().data() + first, d_.data(), detections_.data() + first);
+    threshold(warm, gain_.gains().segment(first, ns), detections_.segment(first, ns));
     // Cannot fail: j, the sizes and d were checked above.
     (void)status_of([&] { return gain_.update(j, d_, rate_.confidence().segment(first, ns)); });
     iterations_(j) += 1.0;
@@ -161,62 +160,24 @@ class DetectionStage {
   }
 
  private:
-  /// d = y - h over n cells; false if a d is not finite (the x - x sum of
-  /// detail::all_finite, taken in the same pass).
-  static bool subtract(Index n, const Scalar* y, const Scalar* h, Scalar* d) noexcept {
-    Index i = 0;
-    Scalar sum = 0;
-#if HURDLE_HAVE_LANES
-    // Two lanes at a time (detail/lanes.hpp): element-wise, identical
-    // results, vector code at -O2 too.
-    detail::Double2 lanes = {0.0, 0.0};
-    for (; i + 2 <= n; i += 2) {
-      const detail::Double2 v = detail::load2(y + i) - detail::load2(h + i);
-      lanes += v - v;
-      detail::store2(d + i, v);
-    }
-    sum = lanes[0] + lanes[1];
-#endif
-    detail::for_leftover(i, n, [&](Index k) {
-      d[k] = y[k] - h[k];
-      sum += d[k] - d[k];
-    });
-    return sum == 0;
-  }
-
   static constexpr Scalar kLargest = std::numeric_limits<Scalar>::max();
 
   /// o = g d where |g d| > th (and g d < 0 under Polarity::nearer) once the
-  /// phase is warm, else 0 (Eq. 3.21), over n cells; g d saturates at
-  /// +-DBL_MAX.
-  void apply_threshold(Index n, bool warm, const Scalar* g, const Scalar* d, Scalar* o) const noexcept {
-    const bool both = params_.polarity == Polarity::both;
-    const Scalar th = params_.threshold;
-    Index i = 0;
-#if HURDLE_HAVE_LANES
-    // Two cells at a time, the scalar test per lane as a mask (detail/lanes.hpp).
-    using detail::Double2;
-    const Double2 zero = {0.0, 0.0};
-    const Double2 limit = {th, th};
-    const detail::Mask2 pass = {warm ? -1 : 0, warm ? -1 : 0};
-    const detail::Mask2 any_sign = {both ? -1 : 0, both ? -1 : 0};
-    const Double2 largest = {kLargest, kLargest};
-    for (; i + 2 <= n; i += 2) {
-      // g d saturated at +-DBL_MAX (a NaN passes): a huge gain times an
-      // error must not put an infinity into the detections.
-      const Double2 scaled =
-          detail::max2(-largest, detail::min2(largest, detail::load2(g + i) * detail::load2(d + i)));
-      const detail::Mask2 keep = pass & (any_sign | (scaled < zero)) & (detail::abs2(scaled) > limit);
-      detail::store2(o + i, detail::keep2(keep, scaled));
+  /// phase is warm, else 0 (Eq. 3.21), from the gains before this
+  /// iteration's update; g d saturates at +-DBL_MAX, so a huge gain times an
+  /// error puts no infinity into the detections.
+  void threshold(bool warm, ConstVectorView g, VectorView o) const noexcept {
+    if (!warm) {
+      o.setZero();
+      return;
     }
-#endif
-    detail::for_leftover(i, n, [&](Index k) {
-      const Scalar product = g[k] * d[k];
-      const Scalar upper = kLargest < product ? kLargest : product;
-      const Scalar scaled = -kLargest > upper ? -kLargest : upper;
-      const bool signed_ok = both || scaled < 0.0;
-      o[k] = warm && signed_ok && std::abs(scaled) > th ? scaled : 0.0;
-    });
+    const auto scaled = (g.array() * d_.array()).max(-kLargest).min(kLargest);
+    const Scalar th = params_.threshold;
+    if (params_.polarity == Polarity::both) {
+      o.array() = (scaled.abs() > th).select(scaled, 0.0);
+    } else {
+      o.array() = (scaled < -th).select(scaled, 0.0);
+    }
   }
 
   template <class Self, class Visitor>

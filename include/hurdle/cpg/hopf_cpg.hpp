@@ -11,7 +11,7 @@
 
 #include "hurdle/cpg/concept.hpp"
 #include "hurdle/cpg/gait.hpp"
-#include "hurdle/detail/exp_bounded.hpp"
+#include "hurdle/detail/finite.hpp"
 #include "hurdle/detail/small_angle.hpp"
 #include "hurdle/types.hpp"
 
@@ -594,16 +594,13 @@ class HopfCpg {
 
   /// ω_i of the four legs for u_i = b z_i, σ as logistic() but exactly 1
   /// for u >= 40 (1 + e^{−40} rounds to 1) and 0 for u <= −40 (σ < 4.3e-18).
-  /// In between σ comes from E = e^{−|u|} by detail::exp_bounded (within 1
-  /// ulp of libm's exp, inline, two legs at a time): σ = 1 / (1 + E) for
-  /// u >= 0, E / (1 + E) below. kTimeExact's 1 / (ω_sw + (ω_st − ω_sw) σ)
-  /// is then taken with σ's denominator multiplied out, one division
-  /// instead of two: (1 + E) / (ω_sw (1 + E) + (ω_st − ω_sw) E') with
-  /// E' = 1 (u >= 0) or E (u < 0). Equal to the two-division form to rounding.
+  /// In between σ comes from E = e^{−|u|}: σ = 1 / (1 + E) for u >= 0,
+  /// E / (1 + E) below. kTimeExact's 1 / (ω_sw + (ω_st − ω_sw) σ) is then
+  /// taken with σ's denominator multiplied out, one division instead of
+  /// two: (1 + E) / (ω_sw (1 + E) + (ω_st − ω_sw) E') with E' = 1 (u >= 0)
+  /// or E (u < 0). Equal to the two-division form to rounding.
   Vector4 switch_rates(const Vector4& u, const Coupling& c) const noexcept {
-    Scalar e[kLegCount];
-    for (Index i = 0; i < kLegCount; ++i) e[i] = -std::min(std::abs(u(i)), Scalar(40));
-    detail::exp_bounded(kLegCount, e, e);
+    const Eigen::Array<Scalar, kLegCount, 1> e = detail::exp_of(-u.array().abs().min(Scalar(40)));
     const Scalar sw = c.omega_sw;
     const Scalar gap = c.omega_st - c.omega_sw;
     const bool arithmetic = p_.frequency_switch == FrequencySwitch::kArithmetic;

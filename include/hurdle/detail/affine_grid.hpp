@@ -8,7 +8,6 @@
 #include <limits>
 
 #include "hurdle/detail/finite.hpp"
-#include "hurdle/detail/lanes.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle::detail {
@@ -25,6 +24,12 @@ constexpr Status check_phase_input(const GridShape& shape, Index j, Index input_
 /// update W += a b^T makes before it writes, so a refusal leaves W as it was.
 constexpr bool outer_product_fits(Scalar max_a, Scalar max_b) noexcept {
   return max_a * max_b <= std::numeric_limits<Scalar>::max();
+}
+
+/// Phase j's block of the weights: its n_s columns w_ij, side by side.
+template <class Weights>
+auto phase_block(Weights& weights, Index sensors, Index j) noexcept {
+  return weights.middleCols(j * sensors, sensors);
 }
 
 /// An upper bound of max |W_j| per phase, so that a step that would carry a
@@ -51,11 +56,7 @@ class WeightBound {
 
  private:
   void recompute(const Matrix& weights, Index sensors) noexcept {
-    const Index n = weights.rows();
-    for (Index j = 0; j < bound_.size(); ++j) {
-      const Scalar m = max_abs_or_inf(weights.data() + j * sensors * n, sensors * n);
-      bound_(j) = m;
-    }
+    for (Index j = 0; j < bound_.size(); ++j) bound_(j) = max_abs_or_inf(phase_block(weights, sensors, j));
     stale_ = false;
   }
   Vector bound_;
@@ -63,46 +64,12 @@ class WeightBound {
 };
 
 /// h = W_j^T u (Eq. 3.3) for the weights of every predictor, stored as an
-/// (n_f + 1) x (n_s n_p) matrix whose column block j holds phase j.
-/// One dot product per cell over its contiguous column: at n_f + 1 = 9-11
-/// inputs and 5-10 cells a plain loop beats Eigen's general matrix-vector
-/// kernel, whose call and blocking set-up cost more than the arithmetic.
-HURDLE_INLINE void affine_predict(const Matrix& weights, Index sensors, Index j, ConstVectorView u, VectorView h) noexcept {
-  const Index n = weights.rows();
-  const Scalar* w = weights.data() + j * sensors * n;
-  const Scalar* x = u.data();
-  Index i = 0;
-#if HURDLE_HAVE_LANES
-  // Two cells at a time, one in each lane of detail::Double2: each lane
-  // adds its own cell's products in the same order as the scalar loop, so
-  // h is the same to the bit, and -O2 (whose vectoriser leaves these loops
-  // scalar) runs the same vector code as -O3.
-  for (; i + 2 <= sensors; i += 2, w += 2 * n) {
-    Double2 sum = {0, 0};
-    for (Index k = 0; k < n; ++k) {
-      const Double2 wk = {w[k], w[n + k]};
-      sum += wk * x[k];
-    }
-    h(i) = sum[0];
-    h(i + 1) = sum[1];
-  }
-#endif
-  for_leftover(i, sensors, [&](Index c) {
-    const Scalar* wc = weights.data() + (j * sensors + c) * n;
-    Scalar sum = 0;
-    for (Index k = 0; k < n; ++k) sum += wc[k] * x[k];
-    h(c) = sum;
-  });
-}
-
-/// step = mu .* d over a phase's n cells (the learning step's scale per
-/// cell): element-wise, two at a time, so the scalar products.
-inline void rate_times_error(Index n, const Scalar* mu, const Scalar* d, Scalar* step) noexcept {
-  Index i = 0;
-#if HURDLE_HAVE_LANES
-  for (; i + 2 <= n; i += 2) store2(step + i, load2(mu + i) * load2(d + i));
-#endif
-  for_leftover(i, n, [&](Index c) { step[c] = mu[c] * d[c]; });
+/// (n_f + 1) x (n_s n_p) matrix whose column block j holds phase j. A lazy
+/// (coefficient-based) product: one vectorised dot product per cell; at
+/// 5-10 cells of 9-11 inputs Eigen's general matrix-vector kernel costs
+/// more in set-up than in arithmetic.
+inline void affine_predict(const Matrix& weights, Index sensors, Index j, ConstVectorView u, VectorView h) noexcept {
+  h.noalias() = phase_block(weights, sensors, j).transpose().lazyProduct(u);
 }
 
 /// The largest fraction of an error at the current input that one step of
@@ -111,75 +78,23 @@ inline void rate_times_error(Index n, const Scalar* mu, const Scalar* d, Scalar*
 /// scale or eta) are capped, so a step cannot diverge.
 inline constexpr Scalar kMaxStepFraction = 1.5;
 
-/// step = min(mu, cap) .* d over a phase's n cells: rate_times_error with
-/// each rate capped (std::min's comparison, so a rate below the cap is used
-/// as it is and its step is mu d to the bit).
-/// @return max |step|, or +inf if a step is not finite (detail::max_abs_or_inf, in the same pass)
-HURDLE_INLINE Scalar capped_rate_times_error(Index n, const Scalar* mu, const Scalar* d, Scalar cap, Scalar* step) noexcept {
-  Index i = 0;
-  Scalar sum = 0;
-  Scalar largest = 0;
-#if HURDLE_HAVE_LANES
-  // min2(cap, mu) is `cap < mu ? cap : mu`, std::min(mu, cap) lane by lane.
-  const Double2 caps = {cap, cap};
-  Double2 lanes = {0.0, 0.0};
-  Double2 top = {0.0, 0.0};
-  for (; i + 2 <= n; i += 2) {
-    const Double2 s = min2(caps, load2(mu + i)) * load2(d + i);
-    store2(step + i, s);
-    lanes += s - s;
-    top = max2(top, abs2(s));
-  }
-  sum = lanes[0] + lanes[1];
-  largest = top[0] > top[1] ? top[0] : top[1];
-#endif
-  for_leftover(i, n, [&](Index c) {
-    const Scalar s = std::min(mu[c], cap) * d[c];
-    step[c] = s;
-    sum += s - s;
-    const Scalar a = std::abs(s);
-    largest = a > largest ? a : largest;
-  });
-  return sum == 0 ? largest : std::numeric_limits<Scalar>::infinity();
+/// step = min(mu, cap) .* d over a phase's cells, the scale of each cell's
+/// learning step (a NaN rate stays NaN and is then refused).
+/// @return max |step|, or +inf if a step is not finite (detail::max_abs_or_inf)
+inline Scalar capped_rate_times_error(ConstVectorView mu, ConstVectorView d, Scalar cap, VectorView step) noexcept {
+  step.array() = mu.array().min(cap) * d.array();
+  return max_abs_or_inf(step);
 }
 
-/// W_j += u step^T for phase j's block of the weights: one axpy per cell.
-HURDLE_INLINE void affine_step(Matrix& weights, Index sensors, Index j, ConstVectorView u, ConstVectorView step) noexcept {
+/// W_j += u step^T for phase j's block of the weights (Eqs. 3.10, 3.16).
+/// One axpy per cell over its contiguous column, through an unaligned Map:
+/// a column of n_f + 1 doubles is 16-byte aligned only every other cell,
+/// and a block column would peel a scalar to align each of them.
+inline void affine_step(Matrix& weights, Index sensors, Index j, ConstVectorView u, ConstVectorView step) noexcept {
+  using Column = Eigen::Map<Eigen::Array<Scalar, Eigen::Dynamic, 1>, Eigen::Unaligned>;
   const Index n = weights.rows();
-  Scalar* w = weights.data() + j * sensors * n;
-  const Scalar* x = u.data();
-  const Scalar* s = step.data();
-  Index i = 0;
-#if HURDLE_HAVE_LANES
-  // Two inputs at a time in detail::Double2 (see affine_predict), and two
-  // cells per pass over the inputs: half as many short loops (their exits
-  // are what a cold branch predictor misses). Element-wise, so the same
-  // results as the scalar loop, at -O2 too.
-  for (; i + 2 <= sensors; i += 2, w += 2 * n) {
-    const Scalar s0 = s[i];
-    const Scalar s1 = s[i + 1];
-    Scalar* w1 = w + n;
-    Index k = 0;
-    for (; k + 2 <= n; k += 2) {
-      const Double2 xk = load2(x + k);
-      store2(w + k, load2(w + k) + s0 * xk);
-      store2(w1 + k, load2(w1 + k) + s1 * xk);
-    }
-    for_leftover(k, n, [&](Index e) {
-      w[e] += s0 * x[e];
-      w1[e] += s1 * x[e];
-    });
-  }
-#endif
-  for_leftover(i, sensors, [&](Index c) {
-    Scalar* wc = weights.data() + (j * sensors + c) * n;
-    const Scalar sc = s[c];
-    Index k = 0;
-#if HURDLE_HAVE_LANES
-    for (; k + 2 <= n; k += 2) store2(wc + k, load2(wc + k) + sc * load2(x + k));
-#endif
-    for_leftover(k, n, [&](Index e) { wc[e] += sc * x[e]; });
-  });
+  Scalar* w = phase_block(weights, sensors, j).data();
+  for (Index i = 0; i < sensors; ++i) Column(w + i * n, n) += step(i) * u.array();
 }
 
 }  // namespace hurdle::detail

@@ -1,62 +1,55 @@
 // SPDX-License-Identifier: MIT
 /// @file
-/// Finiteness of a short vector with one branch instead of one per value.
+/// Finiteness and magnitude tests of short vectors, and min/max that say what a NaN gives.
 #pragma once
+
+#include <Eigen/Core>
 
 #include <cmath>
 #include <limits>
 
-#include "hurdle/detail/lanes.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle::detail {
 
-/// True if all n values at v are finite. x - x is +0 for a finite x and NaN
-/// for an infinity or a NaN, so the sum of the differences is 0 exactly when
-/// every value is finite: one test at the end instead of a branch per value,
-/// which matters for the 5-11 values checked on every tick and phase (the
-/// branches of a loop run once in ~60 ticks are mispredicted).
-inline bool all_finite(const Scalar* v, Index n) noexcept {
-  Scalar sum = 0;
-  Index i = 0;
-#if HURDLE_HAVE_LANES
-  Double2 lanes = {0.0, 0.0};
-  for (; i + 2 <= n; i += 2) {
-    const Double2 x = load2(v + i);
-    lanes += x - x;
-  }
-  sum = lanes[0] + lanes[1];
-#endif
-  for_leftover(i, n, [&](Index k) { sum += v[k] - v[k]; });
-  return sum == 0;
+/// True if every value of v is finite (also for an empty v). x - x is +0 for
+/// a finite x and NaN otherwise, so the sum of the differences is 0 exactly
+/// when all are finite: one vectorised reduction and one test, not a branch
+/// per value.
+template <class Derived>
+bool all_finite(const Eigen::DenseBase<Derived>& v) noexcept {
+  return (v.derived().array() - v.derived().array()).sum() == 0;
 }
 
-/// max |v_i| over n values, or +inf if one is not finite: the magnitude
-/// test of a product before it is formed, with all_finite's x - x sum.
-inline Scalar max_abs_or_inf(const Scalar* v, Index n) noexcept {
-  Scalar sum = 0;
-  Scalar largest = 0;
-  Index i = 0;
-#if HURDLE_HAVE_LANES
-  Double2 lanes = {0.0, 0.0};
-  Double2 top = {0.0, 0.0};
-  for (; i + 2 <= n; i += 2) {
-    const Double2 x = load2(v + i);
-    lanes += x - x;
-    top = max2(top, abs2(x));
-  }
-  sum = lanes[0] + lanes[1];
-  largest = top[0] > top[1] ? top[0] : top[1];
-#endif
-  for_leftover(i, n, [&](Index k) {
-    sum += v[k] - v[k];
-    const Scalar a = std::abs(v[k]);
-    largest = a > largest ? a : largest;
-  });
-  return sum == 0 ? largest : std::numeric_limits<Scalar>::infinity();
+/// max |v_i|, or +inf if a value is not finite: the magnitude test of a
+/// product before it is formed (v not empty).
+template <class Derived>
+Scalar max_abs_or_inf(const Eigen::DenseBase<Derived>& v) noexcept {
+  return all_finite(v) ? v.derived().array().abs().maxCoeff() : std::numeric_limits<Scalar>::infinity();
 }
 
-/// all_finite over a vector view.
-inline bool all_finite(ConstVectorView v) noexcept { return all_finite(v.data(), v.size()); }
+/// Coefficient-wise max(a, b) that gives b where a is NaN, on every SIMD
+/// architecture (Eigen's PropagateNumbers; the plain max() leaves it open).
+template <class Derived>
+auto max_or(const Eigen::ArrayBase<Derived>& a, Scalar b) noexcept {
+  using Max = Eigen::internal::scalar_max_op<Scalar, Scalar, Eigen::PropagateNumbers>;
+  return a.derived().binaryExpr(Derived::PlainObject::Constant(a.rows(), a.cols(), b), Max());
+}
+
+/// Coefficient-wise min(a, b) that gives b where a is NaN (see max_or).
+template <class Derived>
+auto min_or(const Eigen::ArrayBase<Derived>& a, Scalar b) noexcept {
+  using Min = Eigen::internal::scalar_min_op<Scalar, Scalar, Eigen::PropagateNumbers>;
+  return a.derived().binaryExpr(Derived::PlainObject::Constant(a.rows(), a.cols(), b), Min());
+}
+
+/// e^x coefficient-wise by libm's exp, one value at a time. At x86-64's
+/// baseline SSE2, Eigen 3.4's packet exp for double (an emulated floor, a
+/// generic ldexp and a division) costs about 3 ns a value against glibc's
+/// 1.7, and the gain and map updates take 5-40 values at once.
+template <class Derived>
+auto exp_of(const Eigen::ArrayBase<Derived>& x) noexcept {
+  return x.derived().unaryExpr([](Scalar v) { return std::exp(v); });
+}
 
 }  // namespace hurdle::detail

@@ -79,7 +79,7 @@ std::pair<Scalar, Scalar> forget_add_regularise(Block&& p, ConstVectorView u, Sc
   const Scalar denom = lambda + u.dot(g);
   {
     constexpr Scalar kRoom = 0.25 * std::numeric_limits<Scalar>::max();
-    const Scalar gmax = max_abs_or_inf(g.data(), g.size());  // +inf if g is not finite
+    const Scalar gmax = max_abs_or_inf(g);  // +inf if g is not finite
     const Scalar ratio = gmax / denom;
     if (!(denom > 0 && denom <= kRoom && ratio * gmax <= kRoom * lambda && ratio * partner <= kRoom &&
           ratio * partner <= room))

@@ -6,20 +6,16 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
-#include <cstdint>
 #include <limits>
-#include <vector>
 
-#include "hurdle/detail/bits.hpp"
 #include "hurdle/detail/finite.hpp"
-#include "hurdle/detail/stm_cells.hpp"
 #include "hurdle/learn/concept.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
 
-/// Short-term-memory learning map (dissertation section 3.2, Eqs. 3.24-3.30).
-/// Models hurdle::LearningMap.
+/// Short-term-memory learning map (dissertation section 3.2, Eqs. 3.24-3.30;
+/// docs/equations.md). Models hurdle::LearningMap.
 ///
 /// One activation cell x_act, one STM cell x_stm and one weight w per
 /// (sensor i, phase j) cell, stored phase-major (GridShape::cell), so the n_s
@@ -31,61 +27,21 @@ namespace hurdle {
 ///   s_j = sum_i w_ij |x_stm_ij|                                (3.29)
 ///   tau_bl  dbl/dt = -bl + s_j                                 (3.30)
 /// With the defaults T_s = 1 s, r = 1, D = 3, k = 100 this is (3.26) as
-/// printed, tau_stm = 1 + 2 / (1 + e^d), d = 100 (x_act - x_stm).
+/// printed: tau_stm runs from 1 s while the activation is above the memory
+/// to 3 s while it is below, so an approach's pattern is kept for the one
+/// or two strides until the paw meets the obstacle (docs/equations.md
+/// works the numbers out; the defaults of the constants the dissertation
+/// leaves open are argued there too).
 ///
-/// The STM time constant. (3.26) as printed keeps tau_stm in (1, 3) s: -> 1
-/// while the activation is above the memory (rise), -> 3 while it is below
-/// (decay), 2 where they are equal. (The text's "tau_stm will converge to 0"
-/// does not match the formula; we follow the formula.) Is a 3:1 asymmetry
-/// enough to keep the approach's pattern until the paw hits the obstacle
-/// one or two strides later? For a 1 s stride and a cell detected during
-/// one stride (o = 1 held for 1 s, instant activation), the memory rises to
-/// 1 - e^{-1} = 0.63 and keeps 0.63 e^{-1/3} = 0.45 one stride later and
-/// 0.63 e^{-2/3} = 0.32 two strides later (with the default tau_act = 0.05 s:
-/// 0.61, 0.45, 0.32; at a 2 s stride 0.86, 0.45, 0.23). Memories above
-/// about 0.05 decay with the same tau = 3 s, so they keep their ratios; a
-/// smaller memory sits in the logistic's band (|d| < 5) and decays faster,
-/// its tau tending to 2 s. The per-phase normalisation of the weights makes
-/// the learned map depend on the pattern's shape, not its scale. So the
-/// printed form is kept as the default. For slower gaits or later learning
-/// signals the whole curve can be stretched by `stm_time_scale`, and the
-/// rise and decay constants can be set apart (`stm_tau_rise`,
-/// `stm_tau_decay`).
-///
-/// The dissertation gives no values for tau_act, tau_bl, alpha_stm, c or
-/// the cool-down; the defaults below are ours: tau_act of two 25 ms phases,
-/// so the activation follows its held input well within a stride; tau_bl
-/// of 0.2 s, smoothing bl over a few phases so the CPG amplitude does not
-/// step; alpha_stm = 5 (see its field) and c = 0.1, a few encounters to learn (the
-/// dissertation's robot needed about 5); a 1 s cool-down, about one stride.
-///
-/// Integration, every controller tick (0.5-5 ms). All cells are advanced,
-/// not only those of the current phase, since every memory must decay.
-///   - Activation cells and bl are linear with constant tau and an input held
-///     over the tick (o is held between set_novelty calls; s_j is taken at
-///     the start of the tick), so they use the exact solution,
-///     x <- u + (x - u) e^{-dt/tau}.
-///   - STM cells: tau_stm is frozen over the tick at its value for the
-///     activation just computed and the memory at the start of the tick, and
-///     the same exact exponential step is taken towards that activation.
-///   Every step multiplies the distance to its target by e^{-dt/tau} in
-///   (0, 1), so it is unconditionally stable for any dt > 0 and tau > 0, and
-///   never overshoots: an STM cell moves monotonically between its old value
-///   and the activation, so rise and decay regimes cannot chatter. Freezing
-///   tau_stm is a first-order splitting; since tau_stm >= T_s r (1 s by
-///   default) and dt <= 5 ms, dt / tau_stm <= 0.005 and the error per tick
-///   is small (the tests compare against the closed-form solutions).
-///   The logistic is evaluated from e^{-d'}, d' = d clamped to [-40, 40]
-///   (beyond, it is 0 or 1 in double precision), with (3.26)'s denominator
-///   multiplied out, so it cannot overflow for any steepness or activation
-///   (detail::stm_cells_step).
-/// Cost: blocks of 4 cells at rest (o, x_act and x_stm all 0) are skipped;
-/// the others are advanced together without data-dependent branches: one
-/// inline exp per cell (detail::exp_bounded, within 1 ulp of libm's) and,
-/// at controller rates, the STM step's e^{-y} by its Taylor series, exact to
-/// rounding. tests/test_learn.cpp checks the result against the
-/// straightforward per-cell formula with libm's exp (to 1e-14 over 120 s).
-/// Values below `memory_floor` are zeroed so that cells do come to rest.
+/// Integration, every controller tick: every cell is advanced (every memory
+/// must decay), each linear equation by its exact step for an input held
+/// over the tick, x <- u + (x - u) e^{-dt/tau}, with tau_stm frozen at its
+/// value for the new activation and the old memory (a first-order
+/// splitting: dt / tau_stm <= 0.005 at controller rates). Every step
+/// multiplies a distance to its target by a factor in (0, 1), so it is
+/// stable for any dt > 0 and never overshoots. A cell at rest (o, x_act,
+/// x_stm all 0) is a fixed point and is skipped; values below
+/// `memory_floor` are zeroed so that cells do come to rest.
 ///
 /// Real time: the constructor allocates everything; set_novelty, integrate
 /// and learn never allocate and never throw.
@@ -133,8 +89,9 @@ class StmMap {
         stm_(Vector::Zero(shape_.cells())),
         w_(Vector::Zero(shape_.cells())),
         previous_w_(Vector::Zero(shape_.cells())),
-        live_blocks_((shape_.cells() + kBlock - 1) / kBlock, 0),
-        work_(Matrix::Zero((shape_.cells() + kBlock - 1) / kBlock * kBlock, 4)) {}
+        live_(Eigen::Array<Index, Eigen::Dynamic, 1>::Zero(shape_.cells())),
+        listed_(Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(shape_.cells(), false)),
+        work_(Matrix::Zero(shape_.cells(), 4)) {}
 
   /// Holds phase j's novelty output as the input o of its n_s activation
   /// cells until phase j's next set_novelty, one stride later (3.24). The
@@ -142,14 +99,14 @@ class StmMap {
   /// @return bad_phase (j outside [0, n_p)), bad_size (o not of size n_s)
   ///         or bad_value (a non-finite value), holding nothing; else ok.
   [[nodiscard]] Status set_novelty(Index j, ConstVectorView o) noexcept {
-    // Plain loops: Eigen's allFinite() and cwiseAbs() on a Ref are not
-    // inlined at -O2, and this runs once per phase with cold code.
     if (!detail::valid_phase(shape_, j)) return Status::bad_phase;
     if (o.size() != shape_.sensors) return Status::bad_size;
     if (!detail::all_finite(o)) return Status::bad_value;
-    Scalar* held = held_.data() + j * shape_.sensors;
-    const Scalar* v = o.data();
-    for (Index i = 0; i < shape_.sensors; ++i) held[i] = std::abs(v[i]);
+    const Index first = j * shape_.sensors;
+    held_.segment(first, shape_.sensors) = o.cwiseAbs();
+    for (Index c = first; c < first + shape_.sensors; ++c) {
+      if (held_(c) != 0 && !listed_(c)) list(c);
+    }
     return Status::ok;
   }
 
@@ -165,78 +122,7 @@ class StmMap {
     if (!(dt > 0) || !std::isfinite(dt)) return Status::bad_dt;
     if (dt != cached_dt_) cache_decays(dt);
     const Scalar s = synapse(j);
-    detail::StmCellStep step;
-    step.act_decay = act_decay_;
-    step.dt = dt;
-    step.rise = params_.stm_time_scale * params_.stm_tau_rise;
-    step.span = params_.stm_time_scale * (params_.stm_tau_decay - params_.stm_tau_rise);
-    step.k = params_.stm_steepness;
-    step.floor = params_.memory_floor;
-    // y = dt / tau_stm <= dt / (T_s r): at controller rates the STM step's
-    // e^{-y} is its Taylor series, exact to rounding (detail::StmDecay).
-    const Scalar y_max = dt / step.rise;
-    step.decay = y_max <= 1.0 / 512 ? detail::StmDecay::series5
-                                    : (y_max <= 1.0 / 64 ? detail::StmDecay::series8 : detail::StmDecay::exp);
-    // A cell at rest (o, x_act and x_stm all 0) stays at rest: nothing to
-    // compute for the (usually many) cells that have seen no detection.
-    // detail::all_zero4 tests a block of kBlock cells on their bits (exact
-    // for +-0, a NaN is not at rest). The blocks not at rest are listed
-    // without a branch, copied side by side into the workspace (a partial
-    // last block padded with cells at rest, which stay at rest), advanced
-    // together by detail::stm_cells_step and copied back.
-    static_assert(kBlock == 4, "detail::all_zero4 tests blocks of 4 cells");
-    using Block = Eigen::Array<Scalar, kBlock, 1>;
-    using ConstBlockMap = Eigen::Map<const Block>;
-    const Index cells = shape_.cells();
-    const Index full = cells / kBlock;
-    const Scalar* held = held_.data();
-    Scalar* act = act_.data();
-    Scalar* stm = stm_.data();
-    Index live = 0;
-    for (Index b = 0; b < full; ++b) {
-      const Index first = b * kBlock;
-      live_blocks_[live] = b;
-      live += detail::all_zero4(held + first, act + first, stm + first) ? 0 : 1;
-    }
-    const Index tail = cells - full * kBlock;
-    if (tail > 0) {
-      Scalar any = 0;
-      for (Index n = full * kBlock; n < cells; ++n) any += std::abs(held[n]) + std::abs(act[n]) + std::abs(stm[n]);
-      live_blocks_[live] = full;
-      live += any != 0 ? 1 : 0;
-    }
-    Scalar* w_held = work_.col(0).data();
-    Scalar* w_act = work_.col(1).data();
-    Scalar* w_stm = work_.col(2).data();
-    for (Index m = 0; m < live; ++m) {
-      const Index first = live_blocks_[m] * kBlock;
-      const Index to = m * kBlock;
-      if (live_blocks_[m] < full) {
-        Eigen::Map<Block>(w_held + to) = ConstBlockMap(held + first);
-        Eigen::Map<Block>(w_act + to) = ConstBlockMap(act + first);
-        Eigen::Map<Block>(w_stm + to) = ConstBlockMap(stm + first);
-      } else {
-        for (Index n = 0; n < kBlock; ++n) {
-          w_held[to + n] = n < tail ? held[first + n] : Scalar(0);
-          w_act[to + n] = n < tail ? act[first + n] : Scalar(0);
-          w_stm[to + n] = n < tail ? stm[first + n] : Scalar(0);
-        }
-      }
-    }
-    detail::stm_cells_step(step, live * kBlock, w_held, w_act, w_stm, work_.col(3).data());
-    for (Index m = 0; m < live; ++m) {
-      const Index first = live_blocks_[m] * kBlock;
-      const Index from = m * kBlock;
-      if (live_blocks_[m] < full) {
-        Eigen::Map<Block>(act + first) = Eigen::Map<const Block>(w_act + from);
-        Eigen::Map<Block>(stm + first) = Eigen::Map<const Block>(w_stm + from);
-      } else {
-        for (Index n = 0; n < tail && n < kBlock; ++n) {
-          act[first + n] = w_act[from + n];
-          stm[first + n] = w_stm[from + n];
-        }
-      }
-    }
+    step_cells(dt);
     const Scalar next_bl = s + (bl_ - s) * bl_decay_;
     bl_ = std::abs(next_bl) <= kLargest ? next_bl : saturated_blend(s);
     cooldown_left_ = cooldown_left_ > dt ? cooldown_left_ - dt : Scalar(0);
@@ -303,6 +189,7 @@ class StmMap {
   /// memories, held novelty, bl and the cool-down timer.
   template <class Visitor>
   void visit_state(Visitor&& v) {
+    list_all();  // a visitor may write the cells
     visit_state_impl(*this, v);
   }
   template <class Visitor>
@@ -321,8 +208,75 @@ class StmMap {
     v("cooldown_left", self.cooldown_left_);
   }
 
-  // Cells advanced together by integrate() (detail::stm_cells_step).
-  static constexpr Index kBlock = 4;
+  /// |d| beyond which the logistic of (3.26) is 0 or 1 in double: e^{-40} = 4e-18.
+  static constexpr Scalar kSaturatedKd = 40;
+
+  /// One tick of every cell not at rest (3.24)-(3.26), each step exact for
+  /// its input held over the tick:
+  ///   x_act <- o + (x_act - o) e^{-dt/tau_act}
+  ///   x_stm <- x_act + (x_stm - x_act) e^{-y},  y = dt / tau_stm of (3.26)
+  ///            for the new x_act and the old x_stm.
+  /// The logistic of (3.26) comes from E = e^{-d'}, d' = k (x_act - x_stm)
+  /// clamped to [-40, 40] (beyond, it is 0 or 1 in double), with (3.26)'s
+  /// denominator multiplied out, y = dt (1 + E) / (T_s r (1 + E) + T_s (D -
+  /// r) E), so nothing overflows for any steepness or activation. At
+  /// controller rates y <= dt / (T_s r) <= 1/64, where e^{-y} is its Taylor
+  /// series through y^8 to rounding (the first term left out is below
+  /// 1e-22); longer ticks take the exponential. Values whose magnitude falls
+  /// below memory_floor become 0.
+  ///
+  /// A cell at rest (o, x_act and x_stm all 0) is a fixed point of the step.
+  /// The cells that are not (listed by set_novelty) are gathered into the
+  /// workspace, advanced together and scattered back; those that came to
+  /// rest leave the list.
+  void step_cells(Scalar dt) noexcept {
+    const Index n = live_count_;
+    if (n == 0) return;
+    const auto cells = live_.head(n);
+    auto o = work_.col(0).head(n).array();
+    auto act = work_.col(1).head(n).array();
+    auto stm = work_.col(2).head(n).array();
+    auto e = work_.col(3).head(n).array();
+    o = held_(cells).array();
+    act = act_(cells).array();
+    stm = stm_(cells).array();
+    const Scalar rise = params_.stm_time_scale * params_.stm_tau_rise;
+    const Scalar span = params_.stm_time_scale * (params_.stm_tau_decay - params_.stm_tau_rise);
+    act = o + (act - o) * act_decay_;
+    e = detail::exp_of(-(params_.stm_steepness * (act - stm)).max(-kSaturatedKd).min(kSaturatedKd));
+    e = dt * (1.0 + e) / (rise * (1.0 + e) + span * e);  // y
+    if (dt / rise <= 1.0 / 64) {
+      const auto& y = e;
+      stm = act + (stm - act) *
+                      (1.0 - y * (1.0 - y * (1.0 / 2 - y * (1.0 / 6 - y * (1.0 / 24 - y * (1.0 / 120 - y * (1.0 / 720 - y * (1.0 / 5040 - y * (1.0 / 40320)))))))));
+    } else {
+      stm = act + (stm - act) * detail::exp_of(-e);
+    }
+    act = (act.abs() < params_.memory_floor).select(0.0, act);
+    stm = (stm.abs() < params_.memory_floor).select(0.0, stm);
+    act_(cells) = act.matrix();
+    stm_(cells) = stm.matrix();
+    Index kept = 0;
+    for (Index m = 0; m < n; ++m) {
+      if (o(m) != 0 || act(m) != 0 || stm(m) != 0) {
+        live_(kept++) = live_(m);
+      } else {
+        listed_(live_(m)) = false;
+      }
+    }
+    live_count_ = kept;
+  }
+
+  void list(Index c) noexcept {
+    listed_(c) = true;
+    live_(live_count_++) = c;
+  }
+
+  void list_all() noexcept {
+    live_ = decltype(live_)::LinSpaced(shape_.cells(), 0, shape_.cells() - 1);
+    listed_.setConstant(true);
+    live_count_ = shape_.cells();
+  }
 
   /// learn()'s update and rescaling of phase j from previous_w_, with every
   /// term carried as a value times 2^E (E the largest exponent among them),
@@ -449,9 +403,12 @@ class StmMap {
   Scalar cached_dt_ = 0;
   Scalar act_decay_ = 1;
   Scalar bl_decay_ = 1;
-  // Workspace of integrate(), not state: the blocks of kBlock cells not at
-  // rest, and those blocks' o, x_act, x_stm and a scratch column side by side.
-  std::vector<Index> live_blocks_;
+  // Derived from the cells, not state: the first live_count_ entries of
+  // live_ list the cells not at rest (listed_ marks them), which integrate()
+  // advances; the workspace holds their o, x_act, x_stm and E side by side.
+  Eigen::Array<Index, Eigen::Dynamic, 1> live_;
+  Eigen::Array<bool, Eigen::Dynamic, 1> listed_;
+  Index live_count_ = 0;
   Matrix work_;
 };
 

@@ -34,18 +34,8 @@ class ConfidenceGain {
     if (!detail::valid_phase(shape_, j)) return Status::bad_phase;
     if (d.size() != shape_.sensors || beta.size() != shape_.sensors) return Status::bad_size;
     if (!detail::all_finite(beta)) return Status::bad_value;
-    Scalar* g = gains_.data() + j * shape_.sensors;
-    const Scalar* b = beta.data();
-    Index i = 0;
-#if HURDLE_HAVE_LANES
-    // Two cells at a time, the scalar loop's operations per lane: identical
-    // results, vector code at -O2 too (detail/lanes.hpp).
-    for (; i + 2 <= shape_.sensors; i += 2) {
-      detail::store2(g + i, detail::bounded_gain2(detail::load2(g + i), detail::load2(b + i) - 0.5, params_.bounds));
-    }
-#endif
-    detail::for_leftover(i, shape_.sensors,
-                         [&](Index k) { g[k] = detail::bounded_gain(g[k], b[k] - 0.5, params_.bounds); });
+    auto g = gains_.segment(j * shape_.sensors, shape_.sensors).array();
+    g = detail::bounded_gain(g, beta.array() - 0.5, params_.bounds);
     return Status::ok;
   }
 

@@ -3,10 +3,10 @@
 /// Parameters and the bounded update g += F g alpha_gf shared by the gain rules (Eq. 3.22).
 #pragma once
 
-#include <algorithm>
+#include <Eigen/Core>
+
 #include <cmath>
 
-#include "hurdle/detail/lanes.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -36,25 +36,11 @@ inline void check_gain_bounds(const GainBounds& b, const char* where) {
           "in [min_gain, max_gain]", b.initial_gain);
 }
 
-/// g <- clamp(g (1 + F alpha_gf), min_gain, max_gain)  (Eq. 3.22), one cell.
-inline Scalar bounded_gain(Scalar g, Scalar f, const GainBounds& b) noexcept {
-  const Scalar next = g * (1.0 + b.rate * f);
-  const Scalar floored = next < b.min_gain ? b.min_gain : next;
-  return floored > b.max_gain ? b.max_gain : floored;
+/// g (1 + F alpha_gf) clamped to [min_gain, max_gain] (Eq. 3.22), coefficient-wise.
+template <class G, class F>
+auto bounded_gain(const Eigen::ArrayBase<G>& g, const Eigen::ArrayBase<F>& f, const GainBounds& b) noexcept {
+  return (g * (1.0 + b.rate * f)).max(b.min_gain).min(b.max_gain);
 }
-
-#if HURDLE_HAVE_LANES
-/// bounded_gain for two cells, one per lane, the same operations in the
-/// same order (detail/lanes.hpp): identical results.
-inline Double2 bounded_gain2(Double2 g, Double2 f, const GainBounds& b) noexcept {
-  const Double2 lo = {b.min_gain, b.min_gain};
-  const Double2 hi = {b.max_gain, b.max_gain};
-  const Double2 next = g * (1.0 + b.rate * f);
-  // next < lo ? lo : next is lo > next ? lo : next; floored > hi ? hi :
-  // floored is hi < floored ? hi : floored.
-  return min2(hi, max2(lo, next));
-}
-#endif
 
 }  // namespace detail
 }  // namespace hurdle

@@ -104,9 +104,7 @@ class Lms {
     if (d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
     const Scalar q = u.squaredNorm();
     const Scalar cap = detail::kMaxStepFraction / q;  // u(0) = 1, so ||u|| >= 1
-    // Below the cap the steps are mu d to the bit. Two cells at a time, as
-    // the other per-phase loops, so -O2 gets the same vector code as -O3.
-    const Scalar largest = detail::capped_rate_times_error(shape_.sensors, mu.data(), d.data(), cap, step_.data());
+    const Scalar largest = detail::capped_rate_times_error(mu, d, cap, step_);
     // |u_k| <= ||u|| <= max(||u||^2, 1): no max over u needed.
     const Scalar term = std::max(q, 1.0) * largest;
     if (!detail::outer_product_fits(std::max(q, 1.0), largest) || !bound_.take(weights_, shape_.sensors, j, term))

@@ -85,8 +85,8 @@ class Newton {
     updates_(j) += 1.0;
     const Scalar inverse_denom = 1.0 / denom;
     const Scalar along_column = beta != 0.0 ? beta * column_.dot(u) : 0.0;
-    for (Index r = 0; r < n; ++r) gain_(r) = work_(r) * inverse_denom - along_column * column_(r);
-    gain_max_ = detail::max_abs_or_inf(gain_.data(), n);
+    gain_ = work_ * inverse_denom - along_column * column_;
+    gain_max_ = detail::max_abs_or_inf(gain_);
     gain_input_ = u;
     gain_phase_ = j;
     observed_phase_ = j;
@@ -114,15 +114,14 @@ class Newton {
     const Index n = shape_.inputs();
     if (j != gain_phase_ || gain_input_ != u) {
       detail::symmetric_product(inverse_hessians_.middleCols(j * n, n), u, gain_);
-      gain_max_ = detail::max_abs_or_inf(gain_.data(), n);
+      gain_max_ = detail::max_abs_or_inf(gain_);
       gain_input_ = u;
       gain_phase_ = j;
     }
     // The step removes the fraction mu u^T P u / (lambda + u^T P u) < mu of
     // d, so rates are capped at detail::kMaxStepFraction (inactive for
     // mu <= eta = 1, the default); a huge max_rate or schedule scale diverged.
-    const Scalar largest =
-        detail::capped_rate_times_error(shape_.sensors, mu.data(), d.data(), detail::kMaxStepFraction, step_.data());
+    const Scalar largest = detail::capped_rate_times_error(mu, d, detail::kMaxStepFraction, step_);
     if (!detail::outer_product_fits(gain_max_, largest) ||
         !bound_.take(weights_, shape_.sensors, j, gain_max_ * largest))
       return Status::non_finite;

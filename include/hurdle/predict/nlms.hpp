@@ -59,16 +59,10 @@ class Nlms {
     const Scalar denom = params_.epsilon + q;
     // mu capped (a ConstantRate scale can push it past step): the fraction
     // of d removed, mu ||u||^2 / (epsilon + ||u||^2) < mu, stays below 1.5.
-    Scalar sum = 0;
-    Scalar largest = 0;
-    for (Index i = 0; i < shape_.sensors; ++i) {
-      const Scalar s = std::min(mu(i), detail::kMaxStepFraction) * d(i) / denom;
-      step_(i) = s;
-      sum += s - s;
-      largest = std::abs(s) > largest ? std::abs(s) : largest;
-    }
+    const Scalar largest = detail::capped_rate_times_error(mu, d, detail::kMaxStepFraction, step_) / denom;
+    step_ /= denom;
     // |u_k| <= ||u|| <= max(||u||^2, 1): no max over u needed.
-    if (!(sum == 0) || !detail::outer_product_fits(std::max(q, 1.0), largest) ||
+    if (!detail::outer_product_fits(std::max(q, 1.0), largest) ||
         !bound_.take(weights_, shape_.sensors, j, std::max(q, 1.0) * largest))
       return Status::non_finite;
     detail::affine_step(weights_, shape_.sensors, j, u, step_);

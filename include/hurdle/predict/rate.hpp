@@ -8,7 +8,6 @@
 #include <limits>
 
 #include "hurdle/detail/finite.hpp"
-#include "hurdle/detail/lanes.hpp"
 #include "hurdle/predict/rate_concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -101,7 +100,7 @@ class ConfidenceRate {
                     "1", params.alpha1 + params.alpha2);
     detail::require(params.window >= 1, "ConfidenceRate", "window", ">= 1", params.window);
     confidence_ = Vector::Zero(shape.cells());
-    recent_errors_ = Matrix::Zero(params.window, shape.cells());
+    recent_errors_ = Matrix::Zero(shape.cells(), params.window);
     mean_error_ = Vector::Zero(shape.cells());
     iterations_ = Vector::Zero(shape.phases);
     experience_ = Vector(kExperienceTable);
@@ -109,72 +108,29 @@ class ConfidenceRate {
   }
 
   /// bad_phase / bad_size, or bad_value for an eta not finite and >= 0,
-  /// changing nothing. A non-finite error enters the window as DBL_MAX
-  /// (the largest error, e = 1), so the window stays finite without a
-  /// separate pass over d.
+  /// changing nothing. A non-finite error counts as the largest, e = 1.
   [[nodiscard]] Status update(Index j, ConstVectorView d, Scalar eta, VectorView mu) noexcept {
     if (!detail::valid_phase(shape_, j)) return Status::bad_phase;
     if (d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
     if (!(eta >= 0 && eta <= std::numeric_limits<Scalar>::max())) return Status::bad_value;
-    // One pass over the phase's cells; each cell's window of |d| is a
-    // contiguous column of the ring (N x cells, column-major).
     const Index ns = shape_.sensors;
-    const Index window = params_.window;
+    const Index first = j * ns;
     const auto n = static_cast<Index>(iterations_(j));
-    const Index slot = n % window;
-    const Index filled = std::min(n + 1, window);
+    const Index filled = std::min(n + 1, params_.window);
+    auto beta = confidence_.segment(first, ns).array();
+    auto e = mean_error_.segment(first, ns).array();
+    // Each cell's window of |d| is a row of the ring (cells x N), the
+    // column being the iteration mod N.
+    auto ring = recent_errors_.middleRows(first, ns);
+    // Eq. 3.17, from the confidence before this iteration's error.
+    mu.array() = eta * (1.0 - beta);
+    // Eq. 3.19. A non-finite error enters the window as DBL_MAX, the
+    // largest error (e = 1), so the window stays finite.
+    ring.col(n % params_.window) = detail::min_or(d.array().abs(), kLargest);
+    e = (ring.leftCols(filled).rowwise().sum().array() / static_cast<Scalar>(filled)).min(1.0);
     iterations_(j) += 1.0;
-    const Scalar eps = experience_at(iterations_(j));
-    const Scalar refill = params_.alpha2 * eps;
-    Scalar* beta = confidence_.data() + j * ns;
-    Scalar* e = mean_error_.data() + j * ns;
-    Scalar* const rings = recent_errors_.data() + j * ns * window;
-    Scalar* m = mu.data();
-    const Scalar* err = d.data();
-    const Scalar a1 = params_.alpha1;
-    Index i = 0;
-#if HURDLE_HAVE_LANES
-    // Two cells at a time, one per lane (detail/lanes.hpp): each lane sums
-    // its own ring column in the scalar loop's order, so the results are
-    // identical, and -O2 runs vector code as -O3 does. The new |d| enters
-    // the sum from a register and is stored after it: a 16-byte load of
-    // two slots over a just-stored one cannot be forwarded from the store,
-    // and stalled the first version of this loop to 3x the scalar one.
-    using detail::Double2;
-    const Double2 one = {1.0, 1.0};
-    const Double2 largest = {kLargest, kLargest};
-    const auto count = static_cast<Scalar>(filled);
-    Scalar* ring = rings;
-    for (; i + 2 <= ns; i += 2, ring += 2 * window) {
-      const Double2 b = detail::load2(beta + i);
-      detail::store2(m + i, eta * (1.0 - b));
-      // min2(|d|, DBL_MAX) is |d| for a finite d, DBL_MAX for inf and NaN.
-      const Double2 fresh = detail::min2(detail::abs2(detail::load2(err + i)), largest);
-      Double2 sum = {0.0, 0.0};
-      for (Index r = 0; r < slot; ++r) sum += Double2{ring[r], ring[window + r]};
-      sum += fresh;
-      for (Index r = slot + 1; r < filled; ++r) sum += Double2{ring[r], ring[window + r]};
-      ring[slot] = fresh[0];
-      ring[window + slot] = fresh[1];
-      const Double2 mean = sum / count;
-      const Double2 capped = detail::min2(mean, one);  // mean < 1 ? mean : 1
-      detail::store2(e + i, capped);
-      const Double2 keep = 1.0 - capped;
-      detail::store2(beta + i, a1 * keep * keep * b + refill);
-    }
-#endif
-    detail::for_leftover(i, ns, [&](Index c) {
-      Scalar* cell_ring = rings + c * window;
-      m[c] = eta * (1.0 - beta[c]);
-      const Scalar a = std::abs(err[c]);
-      cell_ring[slot] = a < kLargest ? a : kLargest;
-      Scalar sum = 0;
-      for (Index r = 0; r < filled; ++r) sum += cell_ring[r];
-      const Scalar mean = sum / static_cast<Scalar>(filled);
-      e[c] = mean < 1.0 ? mean : 1.0;
-      const Scalar keep = 1.0 - e[c];
-      beta[c] = a1 * keep * keep * beta[c] + refill;
-    });
+    // Eq. 3.18, with the experience of Eq. 3.20.
+    beta = params_.alpha1 * (1.0 - e).square() * beta + params_.alpha2 * experience_at(iterations_(j));
     return Status::ok;
   }
 
@@ -228,7 +184,7 @@ class ConfidenceRate {
   GridShape shape_;
   Params params_;
   Vector confidence_;     // beta per cell
-  Matrix recent_errors_;  // N x cells ring of |d|, row = iteration mod N
+  Matrix recent_errors_;  // cells x N ring of |d|, column = iteration mod N
   Vector mean_error_;     // e per cell
   Vector iterations_;     // n per phase (a count, kept as Scalar)
   Vector experience_;     // experience(n) for n in [0, kExperienceTable)

@@ -84,7 +84,7 @@ class Rls {
     if (!(denom > 0)) return Status::non_finite;
     forgetting_(j) = lambda;
     gain_ /= denom;  // k = P_old u / (lambda + u^T P_old u), the P_new u of the update before the regulariser
-    (void)bound_.take(weights_, shape_.sensors, j, detail::max_abs_or_inf(gain_.data(), n) * dmax);
+    (void)bound_.take(weights_, shape_.sensors, j, detail::max_abs_or_inf(gain_) * dmax);
     detail::affine_step(weights_, shape_.sensors, j, gain_, d);
     updates_(j) += 1.0;
     return Status::ok;

@@ -147,12 +147,7 @@ class StrideDivider {
     // floor(phase * n_p) can round up to n_p for phase just below 1.
     const Index bin = std::min<Index>(static_cast<Index>(phase * static_cast<Scalar>(shape_.phases)),
                                       shape_.phases - 1);
-    if (range_scaling_ == RangeScaling::running_max) {
-      // Eigen's cwiseMax(a, b) per element: b > a ? b : a.
-      Scalar* m = range_max_.data();
-      const Scalar* r = ranges.data();
-      for (Index i = 0; i < shape_.sensors; ++i) m[i] = r[i] > m[i] ? r[i] : m[i];
-    }
+    if (range_scaling_ == RangeScaling::running_max) range_max_ = range_max_.cwiseMax(ranges);
 
     bool published = false;
     if (bin_ < 0) {
@@ -169,8 +164,8 @@ class StrideDivider {
       ++discarded_phases_;
       start_bin(bin, false);
     }
-    accumulate(feature_sum_.data(), features.data(), shape_.features);
-    accumulate(range_sum_.data(), ranges.data(), shape_.sensors);
+    feature_sum_ += features;
+    range_sum_ += ranges;
     ++ticks_;
     last_phase_ = phase;
     return published;
@@ -271,11 +266,6 @@ class StrideDivider {
     return bin == (bin_ + 1) % shape_.phases;
   }
 
-  /// sum += v over n values: a plain loop, as for publish().
-  static void accumulate(Scalar* sum, const Scalar* v, Index n) noexcept {
-    for (Index i = 0; i < n; ++i) sum[i] += v[i];
-  }
-
   void start_bin(Index bin, bool whole) noexcept {
     bin_ = bin;
     bin_whole_ = whole;
@@ -284,30 +274,13 @@ class StrideDivider {
     range_sum_.setZero();
   }
 
-  // Plain loops, the Eigen expressions' operations per element in the same
-  // order: publishing runs once in ~60 ticks with cold code, where each of
-  // Eigen's expressions (alignment peel, packet loop, tail) costs more than
-  // its 8-10 elements of arithmetic.
+  /// The phase's record r_j (Eq. 3.1): averages over its ticks, features
+  /// shifted and scaled, ranges divided by their maxima and clamped to [0, 1].
   void publish() noexcept {
     const Scalar inv_ticks = Scalar(1) / static_cast<Scalar>(ticks_);
-    const Scalar* fs = feature_sum_.data();
-    const Scalar* off = offset_.data();
-    const Scalar* inv = inv_scale_.data();
-    Scalar* x = features_.data();
-    Scalar* u = inputs_.data() + 1;
-    for (Index k = 0; k < shape_.features; ++k) {
-      const Scalar v = (fs[k] * inv_ticks - off[k]) * inv[k];
-      x[k] = v;
-      u[k] = v;
-    }
-    const Scalar* rs = range_sum_.data();
-    const Scalar* rmax = range_max_.data();
-    Scalar* y = ranges_.data();
-    for (Index i = 0; i < shape_.sensors; ++i) {
-      const Scalar v = rs[i] * inv_ticks / rmax[i];
-      const Scalar floored = v < Scalar(0) ? Scalar(0) : v;
-      y[i] = floored > Scalar(1) ? Scalar(1) : floored;
-    }
+    features_ = (feature_sum_ * inv_ticks - offset_).cwiseProduct(inv_scale_);
+    inputs_.tail(shape_.features) = features_;
+    ranges_ = (range_sum_.array() * inv_ticks / range_max_.array()).max(Scalar(0)).min(Scalar(1));
     completed_phase_ = bin_;
     ++emitted_records_;
   }
