@@ -2,7 +2,9 @@
 /// @file
 /// Tests of the Hopf CPG, the gait table and the step-over reflex against numbers from the equations.
 #include <hurdle/cpg/gait.hpp>
+#include <hurdle/cpg/detail/rk4.hpp>
 #include <hurdle/cpg/hopf_cpg.hpp>
+#include <hurdle/cpg/hopf_network.hpp>
 #include <hurdle/cpg/reflex.hpp>
 
 #include <algorithm>
@@ -615,8 +617,9 @@ TEST_CASE("HopfCpg rejects bad parameters naming them", "[cpg][hopf]") {
 
 namespace {
 /// The network's right-hand side as docs/cpg.md writes it, with atan2, sin
-/// and the logistic's exp on every evaluation (HopfCpg's form before its
-/// coupling was made cheaper): the reference the fast form must match.
+/// and the logistic's exp on every evaluation: the reference HopfNetwork's
+/// cheaper form (series sin and atan from the sub-step's anchor, cached
+/// rates) must match.
 struct ReferenceNetwork {
   HopfCpg::Params p;
   Scalar leak = 0;
@@ -709,19 +712,26 @@ struct ReferenceNetwork {
     }
   }
 
+  // As a system for detail::rk4_step: no anchor, every angle from atan2.
+  using State = hurdle::HopfNetwork::State;
+  Scalar duty_in_effect = 0.75, period_in_effect = 1.0;
+  Vector4 lag_in_effect = Vector4::Zero();
+  int anchor(const State&) const { return 0; }
+  void operator()(const State& q, int, State& dq) const {
+    Vector4 dx, dz;
+    derivative(q.col(0), q.col(1), duty_in_effect, period_in_effect, lag_in_effect, dx, dz);
+    dq << dx, dz;
+  }
+
   /// One tick of RK4 sub-steps from (x, z), as HopfCpg::step splits it.
-  void step(Vector4& x, Vector4& z, Scalar dt, Scalar duty, Scalar period, const Vector4& lag) const {
+  void step(Vector4& x, Vector4& z, Scalar dt) const {
     const auto n = static_cast<long>(std::ceil(dt / p.max_substep));
     const Scalar h = dt / static_cast<Scalar>(n);
-    Vector4 k1x, k1z, k2x, k2z, k3x, k3z, k4x, k4z;
-    for (long s = 0; s < n; ++s) {
-      derivative(x, z, duty, period, lag, k1x, k1z);
-      derivative(x + (h / 2) * k1x, z + (h / 2) * k1z, duty, period, lag, k2x, k2z);
-      derivative(x + (h / 2) * k2x, z + (h / 2) * k2z, duty, period, lag, k3x, k3z);
-      derivative(x + h * k3x, z + h * k3z, duty, period, lag, k4x, k4z);
-      x += (h / 6) * (k1x + 2 * k2x + 2 * k3x + k4x);
-      z += (h / 6) * (k1z + 2 * k2z + 2 * k3z + k4z);
-    }
+    State q;
+    q << x, z;
+    for (long s = 0; s < n; ++s) hurdle::detail::rk4_step(*this, q, h);
+    x = q.col(0);
+    z = q.col(1);
   }
 };
 
@@ -736,7 +746,7 @@ Scalar angle_gap(const Vector4& xa, const Vector4& za, const Vector4& xb, const 
 }
 }  // namespace
 
-TEST_CASE("the fast coupling (series sin and atan, cached rates) matches the atan2 and sin formula", "[cpg][hopf]") {
+TEST_CASE("HopfNetwork, the system alone, equals the atan2 and sin formula at every RK4 stage", "[cpg][hopf]") {
   struct Case {
     const char* name;
     HopfCpg::Params p;
@@ -779,34 +789,94 @@ TEST_CASE("the fast coupling (series sin and atan, cached rates) matches the ata
     INFO(c.name);
     HopfCpg cpg(c.p);
     if (c.scrambled) scramble(cpg);
-    const ReferenceNetwork ref(c.p);
-    Vector4 rx = cpg.x();
-    Vector4 rz = cpg.z();
-    Scalar per_tick = 0;
-    Scalar drift = 0;
+    ReferenceNetwork ref(c.p);
+    Scalar worst = 0;
+    Scalar rate = 0;
     const long ticks = std::lround(20.0 / c.dt);
+    const Scalar h = c.dt / std::ceil(c.dt / c.p.max_substep);
     for (long n = 0; n < ticks; ++n) {
       // A walk -> trot -> walk switch moves beta_d, phi and the lags every tick.
       if (n == ticks / 4) REQUIRE(cpg.set_gait(Gait::trot()));
       if (n == ticks / 2) REQUIRE(cpg.set_gait(c.p.gait));
-      Vector4 x = cpg.x();
-      Vector4 z = cpg.z();
       REQUIRE(hurdle_test::ok(cpg.step(c.dt)));
-      const Scalar duty = cpg.gait().duty_factor;
-      const Vector4 lag = cpg.touchdown_lag();
-      ref.step(x, z, c.dt, duty, cpg.period(), lag);
-      per_tick = std::max(per_tick, angle_gap(x, z, cpg.x(), cpg.z()));
-      ref.step(rx, rz, c.dt, duty, cpg.period(), lag);
-      drift = std::max(drift, angle_gap(rx, rz, cpg.x(), cpg.z()));
+      ref.duty_in_effect = cpg.gait().duty_factor;
+      ref.period_in_effect = cpg.period();
+      ref.lag_in_effect = cpg.touchdown_lag();
+      // The anchor state and an RK4 stage h/2 and h away from it, along f.
+      hurdle::HopfNetwork::State q;
+      q << cpg.x(), cpg.z();
+      const auto anchor = cpg.network().anchor(q);
+      hurdle::HopfNetwork::State dq, expected;
+      for (const Scalar along : {0.0, h / 2, h}) {
+        hurdle::HopfNetwork::State stage = q;
+        if (along > 0) {
+          ref(q, 0, expected);
+          stage = q + along * expected;
+        }
+        cpg.network()(stage, anchor, dq);
+        ref(stage, 0, expected);
+        worst = std::max(worst, (dq - expected).cwiseAbs().maxCoeff());
+        rate = std::max(rate, expected.cwiseAbs().maxCoeff());
+      }
     }
-    // One tick from the same state: rounding only (measured <= 2.3e-16 rad).
-    // 20 s apart: what rounding grows to while locking from a scrambled
-    // start and through two gait switches (measured <= 4e-14 rad at 1-5 ms
-    // sub-steps, 1.5e-12 at 10 ms).
-    INFO("per tick " << per_tick << " rad, 20 s drift " << drift << " rad");
-    CHECK(per_tick < 1e-14);
-    CHECK(drift < 1e-11);
+    // Rounding only: the series are exact to rounding within their bounds.
+    INFO("largest difference " << worst << " of derivatives up to " << rate);
+    CHECK(worst < 1e-12 * rate);
   }
+}
+
+TEST_CASE("HopfCpg::step is RK4 sub-steps of the network: 20 s of the reference system stay within rounding", "[cpg][hopf]") {
+  // Walk, scrambled start, two gait switches: what rounding grows to
+  // through locking and the switches (measured <= 4e-14 rad).
+  HopfCpg cpg(HopfCpg::Params{});
+  scramble(cpg);
+  ReferenceNetwork ref(cpg.params());
+  Vector4 rx = cpg.x();
+  Vector4 rz = cpg.z();
+  Scalar drift = 0;
+  for (long n = 0; n < 20000; ++n) {
+    if (n == 5000) REQUIRE(cpg.set_gait(Gait::trot()));
+    if (n == 10000) REQUIRE(cpg.set_gait(Gait::walk()));
+    REQUIRE(hurdle_test::ok(cpg.step(1e-3)));
+    ref.duty_in_effect = cpg.gait().duty_factor;
+    ref.period_in_effect = cpg.period();
+    ref.lag_in_effect = cpg.touchdown_lag();
+    ref.step(rx, rz, 1e-3);
+    drift = std::max(drift, angle_gap(rx, rz, cpg.x(), cpg.z()));
+  }
+  INFO("20 s drift " << drift << " rad");
+  CHECK(drift < 1e-11);
+}
+
+TEST_CASE("detail::rk4_step is fourth order: a rotation's error falls 16x when h halves", "[cpg][hopf]") {
+  // dq/dt = w J q per leg (x' = -w z, z' = w x): the exact solution turns
+  // each (x, z) by w t.
+  struct Rotation {
+    using State = hurdle::HopfNetwork::State;
+    Scalar w = 2.0;
+    int anchor(const State&) const { return 0; }
+    void operator()(const State& q, int, State& dq) const {
+      dq.col(0) = -w * q.col(1);
+      dq.col(1) = w * q.col(0);
+    }
+  };
+  const Rotation f;
+  const auto error_after = [&](Scalar h) {
+    Rotation::State q;
+    q << Vector4(1, 0.5, -0.3, 0), Vector4(0, 0.5, 0.8, -1);
+    const Rotation::State start = q;
+    const auto steps = static_cast<long>(std::lround(1.0 / h));
+    for (long s = 0; s < steps; ++s) hurdle::detail::rk4_step(f, q, h);
+    const Scalar c = std::cos(f.w), sn = std::sin(f.w);
+    Rotation::State exact;
+    exact.col(0) = c * start.col(0) - sn * start.col(1);
+    exact.col(1) = sn * start.col(0) + c * start.col(1);
+    return (q - exact).cwiseAbs().maxCoeff();
+  };
+  const Scalar coarse = error_after(0.02);
+  const Scalar fine = error_after(0.01);
+  INFO("errors " << coarse << " and " << fine);
+  CHECK(coarse / fine == hurdle_test::Approx(16.0).epsilon(0.05));
 }
 
 TEST_CASE("step and joint_targets do not allocate", "[cpg][hopf]") {

@@ -483,7 +483,7 @@ TEST_CASE("a file from another configuration or a damaged record is refused by n
     bytes = file;
     set_u64(bytes, value_offset(bytes, "reflex.state"), 3);
     reseal(bytes);
-    expect_refused(target, bytes, StateStatus::invalid_value, "reflex state");
+    expect_refused(target, bytes, StateStatus::invalid_value, "reflex.state");
   }
   SECTION("a bool that is neither 0 nor 1") {
     C target(small_params<C>());

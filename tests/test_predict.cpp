@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "hurdle/detail/symmetric.hpp"
+#include "hurdle/predict/detail/symmetric.hpp"
 #include "hurdle/predict/lms.hpp"
 #include "hurdle/predict/newton.hpp"
 #include "hurdle/predict/nlms.hpp"

@@ -14,8 +14,8 @@
 /// allocated per update.
 #pragma once
 
-#include <hurdle/detail/power_iteration.hpp>
-#include <hurdle/detail/symmetric.hpp>
+#include <hurdle/predict/detail/power_iteration.hpp>
+#include <hurdle/predict/detail/symmetric.hpp>
 #include <hurdle/detection.hpp>
 #include <hurdle/novelty/confidence_gain.hpp>
 #include <hurdle/novelty/gaussian_gain.hpp>

@@ -22,6 +22,7 @@
 #include "hurdle/raw/stride_divider.hpp"
 #include "hurdle/controller.hpp"
 #include "hurdle/cpg/gait.hpp"
+#include "hurdle/cpg/hopf_network.hpp"
 #include "hurdle/cpg/hopf_cpg.hpp"
 #include "hurdle/cpg/reflex.hpp"
 #include "hurdle/learn/stm_map.hpp"

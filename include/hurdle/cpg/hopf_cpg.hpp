@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file
-/// HopfCpg: four coupled Hopf oscillators with a duty-factor frequency switch (docs/cpg.md).
+/// HopfCpg: the oscillator network's state, its RK4 sub-steps, the parameter filters and setters, the joint set-points (docs/cpg.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -10,72 +10,12 @@
 #include <utility>
 
 #include "hurdle/cpg/concept.hpp"
+#include "hurdle/cpg/detail/rk4.hpp"
 #include "hurdle/cpg/gait.hpp"
-#include "hurdle/detail/finite.hpp"
-#include "hurdle/detail/small_angle.hpp"
+#include "hurdle/cpg/hopf_network.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
-
-/// Order in which the four paws touch down in a walk; the sign of the
-/// coupling angles θ_ij picks it (docs/cpg.md).
-enum class WalkSequence {
-  /// Leg i touches down ψ_i of a stride after the left fore: with the walk's
-  /// φ = 0.75 the order is LF, RH, RF, LH (a hind leg is followed by its
-  /// ipsilateral fore leg), the sequence of most walking mammals. The hind
-  /// leg lags its fore leg by exactly φ, the usual meaning of "phase relation".
-  kLateral,
-  /// Leg i touches down ψ_i of a stride before the left fore: with φ = 0.75
-  /// the order is LF, LH, RF, RH (a hind leg is followed by the opposite fore leg).
-  kDiagonal,
-};
-
-/// How the radius inflation caused by phase locking is removed.
-///
-/// With k·Σ_j R(θ_ij) q_j locked in phase, each oscillator receives (N − 1) k
-/// of extra radial growth and its radius settles near √(1 + (N − 1) k / α)
-/// (docs/cpg.md), which would scale every hip amplitude by that factor.
-enum class RadiusCompensation {
-  kNone,                ///< the equations as written; radius ≈ √(1 + 3k/α)
-  kShiftedLimit,        ///< α(μ − r²) with μ = 1 − (N − 1) k / α: exact only when perfectly locked
-  kTangentialCoupling,  ///< coupling projected onto the tangent of q_i: r = 1 on the cycle, always
-};
-
-/// How ω_i moves between ω_st and ω_sw across z = 0.
-enum class FrequencySwitch {
-  /// ω = ω_st σ(b z) + ω_sw σ(−b z), the equation as written (docs/cpg.md).
-  /// The blend straddles touchdown and lift-off, so stance and stride run
-  /// short: uncoupled, b = 50, the walk's stance share is 0.7464 and its
-  /// period 0.993 T, the slow walk's 0.7961 and 0.989 T (∫ dθ/ω).
-  kArithmetic,
-  /// 1/ω = σ(b z)/ω̃_st + σ(−b z)/ω̃_sw: the time per radian is blended
-  /// instead of the speed, and ω̃_st, ω̃_sw are solved so that on the unit
-  /// circle the stance half-turn takes exactly β_d T and the swing half-turn
-  /// (1 − β_d) T for the given b (see rates()).
-  kTimeExact,
-};
-
-/// What the coupling pulls each oscillator toward.
-enum class CouplingForm {
-  /// k Σ R(θ_ij) q_j with the constant θ_ij = ∓2π(ψ_i − ψ_j) of docs/cpg.md.
-  /// Exact for β_d = 0.5; for other duty factors ω_i is not uniform along
-  /// the cycle, so on the designed pattern the angle differences vary and
-  /// the coupling keeps pushing: stride timing is distorted by ≈ 2 % (walk)
-  /// and stance and period run ≈ 0.2 % short.
-  kConstantAngle,
-  /// **beyond**: leg j's stride phase p_j is read off its angle (the same
-  /// piecewise map as stride_phase()), shifted by the designed lag and mapped
-  /// back to an angle A_ij; the coupling is k Σ r_j (cos A_ij, sin A_ij). On
-  /// the designed pattern this points exactly at q_i, so the coupling
-  /// vanishes there and only corrects deviations: exact lags for any φ, no
-  /// timing distortion. For β_d = 0.5 it equals kConstantAngle. Costs one
-  /// atan2 per leg and RK4 sub-step (the stages' angles are the start's plus
-  /// a small-angle series), and 12 sines per stage, taken from their series
-  /// while the phase errors are below 0.5 rad (locked or nearly so) and from
-  /// libm otherwise: 0.5 µs per 1 ms tick when locked (bench
-  /// part/HopfCpg_step, one core of the development VM).
-  kPhaseConsistent,
-};
 
 /// Central pattern generator of four normalised Hopf oscillators, one per leg
 /// (LF = 0, RF = 1, LH = 2, RH = 3); models hurdle::PatternGenerator.
@@ -158,7 +98,7 @@ class HopfCpg {
   };
 
   /// Throws ConfigError naming the parameter and its bound.
-  explicit HopfCpg(const Params& params) : p_(params) {
+  explicit HopfCpg(const Params& params) : p_(params), network_(options(params)) {
     const char* where = "hurdle::HopfCpg";
     detail::require(p_.period > 0 && std::isfinite(p_.period), where, "period", "> 0 s and finite", p_.period);
     p_.gait.validate(where);
@@ -193,10 +133,9 @@ class HopfCpg {
       detail::require(p_.hip_sign(i) == 1 || p_.hip_sign(i) == -1, where, "hip_sign[i]", "+1 or -1",
                       p_.hip_sign(i));
     }
-    leak_ = switch_leak(p_.logistic_slope);
     Scalar st = 0;
     Scalar sw = 0;
-    detail::require(rates(p_.gait.duty_factor, p_.period, st, sw), where, "gait.duty_factor",
+    detail::require(network_.rates(p_.gait.duty_factor, p_.period, st, sw), where, "gait.duty_factor",
                     "far enough from 0 and 1 that both time-exact rates are positive for logistic_slope",
                     p_.gait.duty_factor);
     reset();
@@ -221,9 +160,10 @@ class HopfCpg {
     knee_amp_ = knee_base_;
     hip_off_ = hip_offset_target_;
     knee_off_ = knee_offset_target_;
-    update_coupling();
+    network_.set_phase_relation(phase_relation_);
+    (void)network_.set_timing(duty_, period_);
     for (Index i = 0; i < kLegCount; ++i) {
-      const Scalar angle = angle_of_phase(wrap01(-lag_[i]), duty_);
+      const Scalar angle = HopfNetwork::angle_of_phase(HopfNetwork::wrap01(-network_.lag()(i)), duty_);
       x_(i) = std::cos(angle);
       z_(i) = std::sin(angle);
     }
@@ -241,33 +181,12 @@ class HopfCpg {
   [[nodiscard]] Status step(Scalar dt) noexcept {
     if (!(dt > 0) || !(dt <= kMaxDt)) return Status::bad_dt;
     advance_filters(dt);
-    Scalar omega_st = 0;
-    Scalar omega_sw = 0;
-    rates(duty_, period_, omega_st, omega_sw);
-    const Coupling c = coupling(omega_st, omega_sw);
-    const long n = substeps_;
-    const Scalar h = substep_;
-    Vector4 k1x, k1z, k2x, k2z, k3x, k3z, k4x, k4z, tx, tz;
-    Vector4 angle = Vector4::Zero();
-    for (long s = 0; s < n; ++s) {
-      // The sub-step's start angles: every stage measures its angles from
-      // these (see stage_angles), so the RK4 step takes 4 atan2, not 16.
-      if (c.consistent) {
-        for (Index j = 0; j < kLegCount; ++j) angle(j) = angle_of(x_(j), z_(j));
-      }
-      derivative(x_, z_, angle, c, k1x, k1z);
-      tx.noalias() = x_ + (h / 2) * k1x;
-      tz.noalias() = z_ + (h / 2) * k1z;
-      derivative(tx, tz, stage_angles(tx, tz, angle, c), c, k2x, k2z);
-      tx.noalias() = x_ + (h / 2) * k2x;
-      tz.noalias() = z_ + (h / 2) * k2z;
-      derivative(tx, tz, stage_angles(tx, tz, angle, c), c, k3x, k3z);
-      tx.noalias() = x_ + h * k3x;
-      tz.noalias() = z_ + h * k3z;
-      derivative(tx, tz, stage_angles(tx, tz, angle, c), c, k4x, k4z);
-      x_ += (h / 6) * (k1x + 2 * k2x + 2 * k3x + k4x);
-      z_ += (h / 6) * (k1z + 2 * k2z + 2 * k3z + k4z);
-    }
+    (void)network_.set_timing(duty_, period_);  // the filters keep the rates positive
+    HopfNetwork::State q;
+    q << x_, z_;
+    for (long m = 0; m < substeps_; ++m) detail::rk4_step(network_, q, substep_);
+    x_ = q.col(0);
+    z_ = q.col(1);
     time_ += dt;
     return Status::ok;
   }
@@ -282,7 +201,7 @@ class HopfCpg {
   Scalar stride_phase() const noexcept { return leg_phase(p_.reference_leg); }
 
   /// The same time-uniform stride fraction for any leg, in [0, 1).
-  Scalar leg_phase(Index leg) const noexcept { return phase_of(x_(leg), z_(leg), duty_); }
+  Scalar leg_phase(Index leg) const noexcept { return HopfNetwork::phase_of(x_(leg), z_(leg), duty_); }
 
   /// True while the leg is in swing (z < 0).
   bool in_swing(Index leg) const noexcept { return z_(leg) < 0; }
@@ -340,7 +259,7 @@ class HopfCpg {
   [[nodiscard]] bool set_gait(const Gait& gait) noexcept {
     Scalar st = 0;
     Scalar sw = 0;
-    if (!gait.valid() || !rates(gait.duty_factor, period_target_, st, sw)) return false;
+    if (!gait.valid() || !network_.rates(gait.duty_factor, period_target_, st, sw)) return false;
     gait_target_ = gait;
     return true;
   }
@@ -376,8 +295,8 @@ class HopfCpg {
     const auto period_ok = [&](Scalar t) { return t > 0 && std::isfinite(t) && p_.max_substep <= t / 20; };
     if (!period_ok(period_)) return "period (> 0 s, >= 20 max_substep)";
     if (!period_ok(period_target_)) return "cpg.period_target (> 0 s, >= 20 max_substep)";
-    if (!(duty_ > 0 && duty_ < 1) || !rates(duty_, period_, st, sw)) return "duty_factor (in (0, 1), rates > 0)";
-    if (!gait_target_.valid() || !rates(gait_target_.duty_factor, period_target_, st, sw))
+    if (!(duty_ > 0 && duty_ < 1) || !network_.rates(duty_, period_, st, sw)) return "duty_factor (in (0, 1), rates > 0)";
+    if (!gait_target_.valid() || !network_.rates(gait_target_.duty_factor, period_target_, st, sw))
       return "cpg.duty_factor_target (in (0, 1), rates > 0)";
     if (!(phase_relation_ >= 0 && phase_relation_ < 1)) return "phase_relation (in [0, 1))";
     if (!(time_ >= 0) || !std::isfinite(time_)) return "time (>= 0, finite)";
@@ -388,6 +307,7 @@ class HopfCpg {
   template <class V>
   void visit_state(V&& v) {
     visit_impl(*this, v);
+    network_.set_phase_relation(phase_relation_);  // the coupling follows phi, which a visitor may load
   }
   template <class V>
   void visit_state(V&& v) const {
@@ -407,12 +327,24 @@ class HopfCpg {
   const Vector4& knee_amplitude() const noexcept { return knee_amp_; }
   /// Designed touchdown delay of each leg behind the left fore, fraction of a
   /// stride in [0, 1), for the gait currently in effect.
-  const Vector4& touchdown_lag() const noexcept { return lag_; }
+  const Vector4& touchdown_lag() const noexcept { return network_.lag(); }
+  /// The right-hand side for the gait in effect.
+  const HopfNetwork& network() const noexcept { return network_; }
   /// Time integrated since construction or reset(), s.
   Scalar time() const noexcept { return time_; }
 
  private:
-  static constexpr Scalar kPi = 3.14159265358979323846;
+  static HopfNetwork::Options options(const Params& p) noexcept {
+    HopfNetwork::Options o;
+    o.alpha = p.alpha;
+    o.coupling = p.coupling;
+    o.logistic_slope = p.logistic_slope;
+    o.sequence = p.sequence;
+    o.radius_compensation = p.radius_compensation;
+    o.frequency_switch = p.frequency_switch;
+    o.coupling_form = p.coupling_form;
+    return o;
+  }
 
   template <class Self, class V>
   static void visit_impl(Self& self, V& v) {
@@ -426,8 +358,8 @@ class HopfCpg {
     v("knee_amplitude", self.knee_amp_);
     v("hip_offset", self.hip_off_);
     v("knee_offset", self.knee_off_);
-    // Targets, inputs and the coupling derived from phi, so that a saved and
-    // reloaded CPG continues exactly as the original would (hurdle/io).
+    // Targets and inputs, so that a saved and reloaded CPG continues exactly
+    // as the original would (hurdle/io); the coupling is derived from phi.
     v("cpg.period_target", self.period_target_);
     v("cpg.duty_factor_target", self.gait_target_.duty_factor);
     v("cpg.phase_relation_target", self.gait_target_.phase_relation);
@@ -438,40 +370,6 @@ class HopfCpg {
     v("cpg.modulation", self.modulation_);
     v("cpg.hip_boost", self.hip_boost_);
     v("cpg.knee_boost", self.knee_boost_);
-    v("cpg.lag", self.lag_);
-    v("cpg.cos", self.cos_);
-    v("cpg.sin", self.sin_);
-  }
-
-  static Scalar wrap01(Scalar u) noexcept {
-    u -= std::floor(u);
-    return u < 1 ? u : 0;
-  }
-
-  /// Oscillator angle in [0, 2π), 0 at touchdown.
-  static Scalar angle_of(Scalar x, Scalar z) noexcept {
-    const Scalar angle = std::atan2(z, x);
-    return angle < 0 ? angle + 2 * kPi : angle;
-  }
-
-  /// Oscillator angle in [0, 2π) -> time-uniform stride fraction in [0, 1), stance on [0, β_d).
-  static Scalar phase_of_angle(Scalar angle, Scalar duty) noexcept {
-    const Scalar phase = angle < kPi ? duty * angle / kPi : duty + (1 - duty) * (angle - kPi) / kPi;
-    return phase < 1 ? phase : 0;
-  }
-
-  static Scalar phase_of(Scalar x, Scalar z, Scalar duty) noexcept { return phase_of_angle(angle_of(x, z), duty); }
-
-  /// Inverse of leg_phase's map: time-uniform stride fraction -> oscillator angle.
-  static Scalar angle_of_phase(Scalar phase, Scalar duty) noexcept {
-    return phase < duty ? kPi * phase / duty : kPi + kPi * (phase - duty) / (1 - duty);
-  }
-
-  /// σ(u) = 1 / (1 + e^{−u}) without overflow: the exponent is never positive.
-  static Scalar logistic(Scalar u) noexcept {
-    if (u >= 0) return 1 / (1 + std::exp(-u));
-    const Scalar e = std::exp(u);
-    return e / (1 + e);
   }
 
   /// f(u): 0 for u <= 0, u²/(2w) up to w, then u − w/2, scaled so f(1) = 1.
@@ -481,223 +379,6 @@ class HopfCpg {
     if (w == 0) return u;
     const Scalar f = u < w ? u * u / (2 * w) : u - w / 2;
     return f / (1 - w / 2);
-  }
-
-  /// ε = ∫_0^π σ(−b sin θ) dθ, the part of the stance half-turn that the
-  /// logistic still counts as swing (≈ 2 ln 2 / b); composite Simpson on
-  /// [0, π/2] and symmetry, fine enough for b up to 1000.
-  static Scalar switch_leak(Scalar b) noexcept {
-    constexpr int n = 16384;
-    const Scalar h = (kPi / 2) / n;
-    Scalar sum = logistic(0) + logistic(-b);
-    for (int m = 1; m < n; ++m) sum += (m % 2 ? 4 : 2) * logistic(-b * std::sin(m * h));
-    return 2 * sum * h / 3;
-  }
-
-  /// The two rates the derivative blends for duty factor β_d and period T.
-  /// kArithmetic: (ω_st, ω_sw) = (π/(β_d T), π/((1 − β_d) T)).
-  /// kTimeExact: seconds per radian (1/ω̃_st, 1/ω̃_sw) = (a + c, a), from
-  ///   stance β_d T = π a + c (π − ε) and swing (1 − β_d) T = π a + c ε,
-  ///   i.e. c = (2β_d − 1) T / (π − 2ε), a = ((1 − β_d) T − c ε) / π.
-  /// Returns false if a rate would not be positive (β_d too close to 0 or 1 for b).
-  bool rates(Scalar duty, Scalar period, Scalar& st, Scalar& sw) const noexcept {
-    if (p_.frequency_switch == FrequencySwitch::kArithmetic) {
-      st = kPi / (duty * period);
-      sw = kPi / ((1 - duty) * period);
-      return true;
-    }
-    const Scalar c = (2 * duty - 1) * period / (kPi - 2 * leak_);
-    const Scalar a = ((1 - duty) * period - c * leak_) / kPi;
-    st = a + c;
-    sw = a;
-    return st > 0 && sw > 0;
-  }
-
-  /// What derivative() needs besides the state, fixed over one step().
-  struct Coupling {
-    Scalar omega_st = 0;  // the two blended rates of rates()
-    Scalar omega_sw = 0;
-    bool consistent = false;  // CouplingForm::kPhaseConsistent with k > 0
-    bool tangential = false;  // RadiusCompensation::kTangentialCoupling
-    // Slopes of phase_of_angle() and angle_of_phase() for the β_d in effect,
-    // so that the 16 maps of a stage multiply instead of divide.
-    Scalar stance_phase_per_rad = 0;  // β_d / π
-    Scalar swing_phase_per_rad = 0;   // (1 − β_d) / π
-    Scalar stance_rad_per_phase = 0;  // π / β_d
-    Scalar swing_rad_per_phase = 0;   // π / (1 − β_d)
-  };
-
-  Coupling coupling(Scalar omega_st, Scalar omega_sw) const noexcept {
-    Coupling c;
-    c.omega_st = omega_st;
-    c.omega_sw = omega_sw;
-    c.consistent = p_.coupling_form == CouplingForm::kPhaseConsistent && p_.coupling > 0;
-    c.tangential = p_.radius_compensation == RadiusCompensation::kTangentialCoupling;
-    c.stance_phase_per_rad = duty_ / kPi;
-    c.swing_phase_per_rad = (1 - duty_) / kPi;
-    c.stance_rad_per_phase = kPi / duty_;
-    c.swing_rad_per_phase = kPi / (1 - duty_);
-    return c;
-  }
-
-  /// angle_of(x_j, z_j) of an RK4 stage's state (x, z), from the sub-step's
-  /// start state x_, z_ and its angles a0: a0_j plus the angle between the
-  /// two points, atan(cross / dot), by its series while that is below
-  /// detail::kAtanSmallBound (a stage is within ω h of the start: ~0.013 rad
-  /// at 1 ms), else atan2. Equal to atan2's angle up to rounding (~1e-15 rad).
-  Vector4 stage_angles(const Vector4& x, const Vector4& z, const Vector4& a0, const Coupling& c) const noexcept {
-    Vector4 angle = Vector4::Zero();
-    if (!c.consistent) return angle;
-    for (Index j = 0; j < kLegCount; ++j) {
-      const Scalar cross = x_(j) * z(j) - z_(j) * x(j);
-      const Scalar dot = x_(j) * x(j) + z_(j) * z(j);
-      if (dot > 0 && std::abs(cross) <= detail::kAtanSmallBound * dot) {
-        Scalar a = a0(j) + detail::atan_small(cross / dot);
-        if (a < 0) {
-          a += 2 * kPi;
-        } else if (a >= 2 * kPi) {
-          a -= 2 * kPi;
-        }
-        angle(j) = a;
-      } else {
-        angle(j) = angle_of(x(j), z(j));
-      }
-    }
-    return angle;
-  }
-
-  /// sin(target − angle) of the phase-consistent coupling, both in [0, 2π):
-  /// by its series once the difference is wrapped into [−π, π] and small (on
-  /// and near the designed pattern, where the coupling nearly vanishes),
-  /// else libm's sin.
-  static Scalar sin_of_difference(Scalar target, Scalar angle) noexcept {
-    const Scalar delta = target - angle;
-    Scalar wrapped = delta;
-    if (wrapped > kPi) {
-      wrapped -= 2 * kPi;
-    } else if (wrapped < -kPi) {
-      wrapped += 2 * kPi;
-    }
-    return std::abs(wrapped) <= detail::kSinSmallBound ? detail::sin_small(wrapped) : std::sin(delta);
-  }
-
-  /// wrap01(u) for u in (−1, 2), the range of phase_j − (lag_i − lag_j):
-  /// the same subtraction as u − floor(u), without the floor call.
-  static Scalar wrap_shifted(Scalar u) noexcept {
-    if (u < 0) {
-      u += 1;
-    } else if (u >= 1) {
-      u -= 1;
-    }
-    return u < 1 ? u : 0;
-  }
-
-  /// ω_i of the four legs for u_i = b z_i, σ as logistic() but exactly 1
-  /// for u >= 40 (1 + e^{−40} rounds to 1) and 0 for u <= −40 (σ < 4.3e-18).
-  /// In between σ comes from E = e^{−|u|}: σ = 1 / (1 + E) for u >= 0,
-  /// E / (1 + E) below. kTimeExact's 1 / (ω_sw + (ω_st − ω_sw) σ) is then
-  /// taken with σ's denominator multiplied out, one division instead of
-  /// two: (1 + E) / (ω_sw (1 + E) + (ω_st − ω_sw) E') with E' = 1 (u >= 0)
-  /// or E (u < 0). Equal to the two-division form to rounding.
-  Vector4 switch_rates(const Vector4& u, const Coupling& c) const noexcept {
-    const Eigen::Array<Scalar, kLegCount, 1> e = detail::exp_of(-u.array().abs().min(Scalar(40)));
-    const Scalar sw = c.omega_sw;
-    const Scalar gap = c.omega_st - c.omega_sw;
-    const bool arithmetic = p_.frequency_switch == FrequencySwitch::kArithmetic;
-    Vector4 omega;
-    for (Index i = 0; i < kLegCount; ++i) {
-      if (u(i) >= 40 || u(i) <= -40) {
-        const Scalar st = u(i) >= 40 ? 1 : 0;
-        omega(i) = arithmetic ? sw + gap * st : 1 / (sw + gap * st);
-      } else if (arithmetic) {
-        omega(i) = sw + gap * (u(i) >= 0 ? 1 / (1 + e[i]) : e[i] / (1 + e[i]));
-      } else {
-        const Scalar one_e = 1 + e[i];
-        omega(i) = one_e / (sw * one_e + gap * (u(i) >= 0 ? Scalar(1) : e[i]));
-      }
-    }
-    return omega;
-  }
-
-  /// Right-hand side of the network (docs/cpg.md) for state (x, z) whose
-  /// oscillator angles are `angle` (angle_of(x_j, z_j); read only with the
-  /// phase-consistent coupling).
-  void derivative(const Vector4& x, const Vector4& z, const Vector4& angle, const Coupling& c, Vector4& dx,
-                  Vector4& dz) const noexcept {
-    const Scalar k = p_.coupling;
-    const bool consistent = c.consistent;
-    const bool tangential = c.tangential;
-    Vector4 phase = Vector4::Zero();
-    Vector4 radius = Vector4::Zero();
-    if (consistent) {
-      // phase_of_angle(angle(j), duty_), with the slopes precomputed.
-      for (Index j = 0; j < kLegCount; ++j) {
-        const Scalar a = angle(j);
-        const Scalar p = a < kPi ? a * c.stance_phase_per_rad : duty_ + (a - kPi) * c.swing_phase_per_rad;
-        phase(j) = p < 1 ? p : 0;
-        radius(j) = std::sqrt(x(j) * x(j) + z(j) * z(j));
-      }
-    }
-    const Vector4 rate = switch_rates(p_.logistic_slope * z, c);
-    for (Index i = 0; i < kLegCount; ++i) {
-      const Scalar r2 = x(i) * x(i) + z(i) * z(i);
-      // Coupling as a vector (cx, cz) added to q_i', and as an extra angular
-      // speed (spin) when only its tangential part is kept.
-      Scalar cx = 0;
-      Scalar cz = 0;
-      Scalar spin = 0;
-      for (Index j = 0; j < kLegCount; ++j) {
-        if (j == i) continue;
-        if (consistent) {
-          // Where leg i would be on the designed pattern, given leg j: its
-          // stride phase lagging j's by lag_i − lag_j, mapped to an angle.
-          const Scalar u = wrap_shifted(phase(j) - (lag_(i) - lag_(j)));
-          const Scalar target = u < duty_ ? u * c.stance_rad_per_phase : kPi + (u - duty_) * c.swing_rad_per_phase;
-          if (tangential) {
-            // Tangential component of r_j (cos A, sin A) on q_i: one sine, not a cosine and a sine.
-            spin += radius(j) * sin_of_difference(target, angle(i));
-          } else {
-            cx += radius(j) * std::cos(target);
-            cz += radius(j) * std::sin(target);
-          }
-        } else {
-          cx += cos_(i, j) * x(j) - sin_(i, j) * z(j);
-          cz += sin_(i, j) * x(j) + cos_(i, j) * z(j);
-        }
-      }
-      if (consistent && tangential) {
-        spin = radius(i) > 1e-6 ? k * spin / radius(i) : 0;
-      } else if (tangential && r2 > 1e-12) {
-        // Only the tangential part of the coupling moves the phase; its
-        // radial part is what inflates the radius, so drop it.
-        const Scalar radial = (cx * x(i) + cz * z(i)) / r2;
-        cx -= radial * x(i);
-        cz -= radial * z(i);
-      }
-      const Scalar omega = rate(i);
-      const Scalar grow = p_.alpha * (mu_ - r2);
-      dx(i) = grow * x(i) - (omega + spin) * z(i) + k * cx;
-      dz(i) = grow * z(i) + (omega + spin) * x(i) + k * cz;
-    }
-  }
-
-  /// Recomputes ψ, the touchdown lags, θ_ij and μ from φ in effect.
-  void update_coupling() noexcept {
-    const Scalar phi = phase_relation_;
-    const Scalar psi[kLegCount] = {0, 0.5, phi, phi + 0.5};
-    const Scalar sign = p_.sequence == WalkSequence::kLateral ? 1 : -1;
-    for (Index i = 0; i < kLegCount; ++i) lag_(i) = wrap01(sign * psi[i]);
-    for (Index i = 0; i < kLegCount; ++i) {
-      for (Index j = 0; j < kLegCount; ++j) {
-        // Pulls angle_i toward angle_j + θ_ij: a leg that touches down later lags in angle.
-        const Scalar theta = -2 * kPi * (lag_(i) - lag_(j));
-        cos_(i, j) = std::cos(theta);
-        sin_(i, j) = std::sin(theta);
-      }
-    }
-    mu_ = p_.radius_compensation == RadiusCompensation::kShiftedLimit
-              ? 1 - static_cast<Scalar>(kLegCount - 1) * p_.coupling / p_.alpha
-              : 1;
   }
 
   /// The filter factors and the sub-step split of a tick of dt, computed
@@ -725,8 +406,9 @@ class HopfCpg {
       Scalar d = gait_target_.phase_relation - phase_relation_;
       d -= std::floor(d + 0.5);  // shorter arc, in [-0.5, 0.5)
       // Snap once the remainder is below rounding so θ_ij stops being recomputed.
-      phase_relation_ = std::abs(d) < 1e-12 ? gait_target_.phase_relation : wrap01(phase_relation_ + ag * d);
-      update_coupling();
+      phase_relation_ =
+          std::abs(d) < 1e-12 ? gait_target_.phase_relation : HopfNetwork::wrap01(phase_relation_ + ag * d);
+      network_.set_phase_relation(phase_relation_);
     }
   }
 
@@ -752,12 +434,7 @@ class HopfCpg {
   Vector4 knee_amp_ = Vector4::Zero();
   Vector4 hip_off_ = Vector4::Zero();
   Vector4 knee_off_ = Vector4::Zero();
-  // Coupling derived from φ in effect.
-  Vector4 lag_ = Vector4::Zero();
-  Eigen::Matrix<Scalar, 4, 4> cos_ = Eigen::Matrix<Scalar, 4, 4>::Zero();
-  Eigen::Matrix<Scalar, 4, 4> sin_ = Eigen::Matrix<Scalar, 4, 4>::Zero();
-  Scalar mu_ = 1;
-  Scalar leak_ = 0;  // ε of switch_leak(b), fixed at construction
+  HopfNetwork network_;  // the right-hand side for the gait in effect
   // Workspace derived from the last dt (cache_tick), not state: not visited.
   Scalar cached_dt_ = 0;
   Scalar amplitude_factor_ = 0;

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <limits>
 
-#include "hurdle/detail/power_iteration.hpp"
-#include "hurdle/detail/affine_grid.hpp"
+#include "hurdle/predict/detail/power_iteration.hpp"
+#include "hurdle/predict/detail/affine_grid.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
 

@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "hurdle/detail/finite.hpp"
-#include "hurdle/detail/symmetric.hpp"
-#include "hurdle/detail/affine_grid.hpp"
+#include "hurdle/predict/detail/symmetric.hpp"
+#include "hurdle/predict/detail/affine_grid.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
 

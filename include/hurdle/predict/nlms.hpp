@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "hurdle/detail/affine_grid.hpp"
+#include "hurdle/predict/detail/affine_grid.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
 
