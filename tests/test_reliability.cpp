@@ -521,8 +521,9 @@ TEST_CASE("non-finite and out-of-range samples never reach the learned state", "
     CHECK(first_difference(controllers[0], controllers[k], counters).empty());
     CHECK(bitwise_equal(streams[0].targets(), streams[k].targets()));
   }
+  // Counted once, by the controller: the raw layer never sees a bad sample.
   CHECK(controllers[0].rejected_samples() == bad);
-  CHECK(controllers[0].raw().rejected_samples() == bad);
+  CHECK(controllers[0].raw().rejected_samples() == 0);
   CHECK(controllers[0].out_of_range_samples() == 0);
   CHECK(controllers[2].out_of_range_samples() == bad);
   CHECK(controllers[2].rejected_samples() == 0);

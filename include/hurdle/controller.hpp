@@ -62,12 +62,13 @@ struct TickInput {
 
 /// The whole mechanism for one robot:
 ///
-///   every tick:  raw layer <- (stride phase, features, ranges)
+///   every tick:  validate; raw layer <- (phase bin, features, ranges);
 ///                on a completed phase j: detection stage on r_j, then the
-///                map's activation input of phase j <- |o_j|
-///                map integrated over dt; CPG hip amplitude += k_bl bl;
-///                reflex; CPG integrated over dt; set-points written
+///                map's activation input of phase j <- |o_j|;
+///                map integrated over dt; CPG hip amplitude += k_bl bl and
+///                integrated over dt; reflex; set-points written
 ///   on demand:   learning_signal(+1 | -1)
+/// (docs/data-flow.md).
 ///
 /// The default policies are the dissertation's best configuration: LMS with
 /// the confidence rate, Gaussian gain, STM map, Hopf CPG. Every policy is
@@ -152,17 +153,19 @@ class Controller {
         map_(params.shape, params.map),
         cpg_(params.cpg),
         reflex_(params.reflex) {
-    magnitudes_ = Vector::Zero(params.shape.sensors);
     targets_ = Vector::Zero(kJointCount);
     (void)detail::status_of([&] { return cpg_.joint_targets(targets_); });
   }
 
-  /// One control tick. @param features the n_f proprioceptive values;
-  /// @param ranges the n_s raw range readings; @param joint_targets out, 8
-  /// set-points [hip LF, RF, LH, RH, knee LF, RF, LH, RH], rad.
+  /// One control tick (docs/data-flow.md). @param features the n_f
+  /// proprioceptive values; @param ranges the n_s raw range readings;
+  /// @param joint_targets out, 8 set-points [hip LF, RF, LH, RH, knee LF,
+  /// RF, LH, RH], rad.
   [[nodiscard]] TickResult tick(ConstVectorView features, ConstVectorView ranges, const TickInput& in,
                                 VectorView joint_targets) noexcept {
     TickResult result;
+    // Validate once: sizes and dt refuse the tick; a bad sample is counted
+    // here and kept from every learned state, the CPG still runs.
     if (features.size() != params_.shape.features || ranges.size() != params_.shape.sensors ||
         joint_targets.size() != kJointCount) {
       result.status = TickStatus::bad_size;
@@ -175,28 +178,20 @@ class Controller {
       return result;
     }
     ++ticks_;
+    result.status = classify(features, ranges);
 
-    const bool accepted = detail::all_finite(features) && detail::all_finite(ranges);
-    if (!accepted) {
-      ++rejected_samples_;
-      result.status = TickStatus::rejected_sample;
-    }
-    const bool in_range = !accepted || within_limits(features, ranges);
-    if (!in_range) {
-      ++out_of_range_samples_;
-      result.status = TickStatus::out_of_range;
-    }
-    // The raw layer rejects a non-finite sample itself; it is called anyway
-    // so that its own count and bin tracking stay consistent.
-    if (in_range && raw_.add(cpg_.stride_phase(), features, ranges)) {
+    // Raw layer: the tick's stride phase bin, which the map integrates too.
+    const Scalar phase = cpg_.stride_phase();
+    const Index bin = raw_.bin_of(phase);
+    if (result.status == TickStatus::ok && raw_.take(bin, phase, features, ranges)) {
+      // Detection of the phase just completed, then the map's input |o_j| (Eq. 3.24).
       const Index j = raw_.completed_phase();
       result.completed_phase = j;
       result.detection = detection_.update(j, raw_.inputs(), raw_.ranges());
       if (result.detection == DetectionStatus::ok) {
         const auto o = detection_.phase_detections(j);
-        for (Index i = 0; i < o.size(); ++i) magnitudes_(i) = std::abs(o(i));
-        // Cannot fail: j is the raw layer's, magnitudes_ has n_s finite values.
-        (void)detail::status_of([&] { return map_.set_novelty(j, magnitudes_); });
+        // Cannot fail: j is the raw layer's, o has n_s finite values.
+        (void)detail::status_of([&] { return map_.set_novelty(j, o); });
         if (params_.reflex_trigger != ReflexTrigger::distance) arm_from_detections(o);
         result.phase_completed = true;
       } else {
@@ -205,25 +200,29 @@ class Controller {
       }
     }
 
-    // None of these can fail: the phase is in [0, n_p), dt in (0, max_dt]
-    // with max_dt <= HopfCpg::kMaxDt, the modulation finite (clamped, k_bl
-    // finite, bl saturated) and targets_ of size 8.
-    const Index phase_now = current_phase();
-    (void)detail::status_of([&] { return map_.integrate(phase_now, in.dt); });
+    // None of the calls below can fail: the bin is in [0, n_p), dt in (0,
+    // max_dt] with max_dt <= HopfCpg::kMaxDt, the modulation finite (k_bl
+    // finite, bl saturated, clamped) and targets_ of size 8.
+    (void)detail::status_of([&] { return map_.integrate(bin, in.dt); });
+    // CPG: k_bl bl on every leg's hip amplitude (Eq. 3.30).
     const Scalar modulation = stride_modulation();
     (void)detail::status_of([&] { return cpg_.set_stride_modulation(modulation); });
-
+    (void)detail::status_of([&] { return cpg_.step(in.dt); });
+    // Reflex, from the stepping leg's swing after this step; its boost
+    // takes effect from the next step. Under reflex_ignores_modulation the
+    // boost is given less this tick's modulation, which the next step adds
+    // back: the boosted leg's amplitude is A + k_rs plus the modulation's
+    // change over one tick. (The exact A + k_rs, through a per-leg
+    // modulation, changes closed-loop outcomes beyond rounding; it waits.)
     const Scalar stride = std::isfinite(in.stride_length) ? in.stride_length : params_.stride_length;
     const Scalar distance = params_.reflex_trigger == ReflexTrigger::detection
                                 ? std::numeric_limits<Scalar>::quiet_NaN()
                                 : in.obstacle_distance;
-    (void)detail::status_of([&] { return cpg_.step(in.dt); });
     const ReflexBoost boost = reflex_.update(in.dt, distance, stride, cpg_.in_swing(reflex_.leg()));
-    // The CPG adds the boost to A + modulation: taking the modulation out of
-    // the boost leaves the boosted leg at A + k_rs.
     const bool fixed_reflex = params_.reflex_ignores_modulation && boost.hip > 0;
     const Scalar hip_boost = fixed_reflex ? boost.hip - modulation : boost.hip;
     (void)detail::status_of([&] { return cpg_.set_leg_boost(reflex_.leg(), hip_boost, boost.knee); });
+    // Set-points.
     (void)detail::status_of([&] { return cpg_.joint_targets(targets_); });
     joint_targets = targets_;
     return result;
@@ -240,10 +239,7 @@ class Controller {
   }
 
   /// The stride phase bin the robot is in now, in [0, n_p).
-  Index current_phase() const noexcept {
-    const auto bin = static_cast<Index>(std::floor(cpg_.stride_phase() * static_cast<Scalar>(params_.shape.phases)));
-    return bin < 0 ? 0 : (bin >= params_.shape.phases ? params_.shape.phases - 1 : bin);
-  }
+  Index current_phase() const noexcept { return raw_.bin_of(cpg_.stride_phase()); }
 
   const Params& params() const noexcept { return params_; }
   const GridShape& shape() const noexcept { return params_.shape; }
@@ -330,10 +326,18 @@ class Controller {
     return p;
   }
 
-  /// Every range in [min_range, max_range] and every |feature| <= max_feature.
-  bool within_limits(const ConstVectorView& features, const ConstVectorView& ranges) const noexcept {
-    return (ranges.array() >= params_.min_range).all() && (ranges.array() <= params_.max_range).all() &&
-           (features.array().abs() <= params_.max_feature).all();
+  /// ok, rejected_sample (a non-finite value, counted) or out_of_range (a
+  /// finite value outside the limits of Params, counted).
+  TickStatus classify(const ConstVectorView& features, const ConstVectorView& ranges) noexcept {
+    if (!detail::all_finite(features) || !detail::all_finite(ranges)) {
+      ++rejected_samples_;
+      return TickStatus::rejected_sample;
+    }
+    const bool within = (ranges.array() >= params_.min_range).all() && (ranges.array() <= params_.max_range).all() &&
+                        (features.array().abs() <= params_.max_feature).all();
+    if (within) return TickStatus::ok;
+    ++out_of_range_samples_;
+    return TickStatus::out_of_range;
   }
 
   template <class Segment>
@@ -352,7 +356,6 @@ class Controller {
   Map map_;
   Cpg cpg_;
   StepOverReflex reflex_;
-  Vector magnitudes_;  // |o_j| of the phase just completed
   Vector targets_;     // last set-points
   Index ticks_ = 0;
   Index rejected_samples_ = 0;

@@ -142,11 +142,21 @@ class StrideDivider {
       last_status_ = Status::bad_value;
       return false;
     }
-    last_status_ = Status::ok;
     const Scalar phase = stride_phase - std::floor(stride_phase);
-    // floor(phase * n_p) can round up to n_p for phase just below 1.
-    const Index bin = std::min<Index>(static_cast<Index>(phase * static_cast<Scalar>(shape_.phases)),
-                                      shape_.phases - 1);
+    return take(bin_of(phase), phase, features, ranges);
+  }
+
+  /// The phase bin of a stride fraction in [0, 1): floor(phase * n_p), which
+  /// can round up to n_p for a phase just below 1, hence the clamp.
+  Index bin_of(Scalar phase) const noexcept {
+    return std::min<Index>(static_cast<Index>(phase * static_cast<Scalar>(shape_.phases)), shape_.phases - 1);
+  }
+
+  /// add() for a tick its caller has already checked (sizes, finite values)
+  /// and binned: bin = bin_of(phase), phase in [0, 1). The Controller's
+  /// tick, which needs the bin for the learning map too.
+  [[nodiscard]] bool take(Index bin, Scalar phase, ConstVectorView features, ConstVectorView ranges) noexcept {
+    last_status_ = Status::ok;
     if (range_scaling_ == RangeScaling::running_max) range_max_ = range_max_.cwiseMax(ranges);
 
     bool published = false;
