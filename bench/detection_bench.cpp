@@ -90,46 +90,11 @@ std::string compare_with_baseline(const GridShape& shape) {
   return line;
 }
 
-template <class T>
-constexpr const char* name_of();
-template <>
-constexpr const char* name_of<hurdle::Lms>() {
-  return "Lms";
-}
-template <>
-constexpr const char* name_of<hurdle::Nlms>() {
-  return "Nlms";
-}
-template <>
-constexpr const char* name_of<hurdle::Newton>() {
-  return "Newton";
-}
-template <>
-constexpr const char* name_of<hurdle::Rls>() {
-  return "Rls";
-}
-template <>
-constexpr const char* name_of<hurdle::ConstantRate>() {
-  return "ConstantRate";
-}
-template <>
-constexpr const char* name_of<hurdle::ConfidenceRate>() {
-  return "ConfidenceRate";
-}
-template <>
-constexpr const char* name_of<hurdle::GaussianGain>() {
-  return "GaussianGain";
-}
-template <>
-constexpr const char* name_of<hurdle::ConfidenceGain>() {
-  return "ConfidenceGain";
-}
-
 /// Registers phase/{hurdle,naive}/<P>/<R>/<G>/<size>, hurdle and naive next to
 /// each other so their ratio is measured close in time.
 template <class P, class R, class G>
 void register_combination() {
-  const std::string combo = std::string(name_of<P>()) + "/" + name_of<R>() + "/" + name_of<G>();
+  const std::string combo = std::string(P::name) + "/" + R::name + "/" + G::name;
   for (const BenchSize& size : kBenchSizes) {
     const FlopShape f{static_cast<double>(size.shape.sensors), static_cast<double>(size.shape.inputs()),
                       static_cast<double>(hurdle::ConfidenceRate::Params{}.window)};

@@ -210,7 +210,8 @@ namespace {
 /// stride of 1000 ticks, the right fore leg in swing for ticks 750..999.
 class SpyCpg {
  public:
-  struct Params {};
+  static constexpr const char* name = "SpyCpg";
+  struct Params : hurdle::NoParams {};
   explicit SpyCpg(const Params&) {}
   void step(Scalar) noexcept { ++ticks_; }
   Scalar stride_phase() const noexcept { return static_cast<Scalar>(ticks_ % 1000) / 1000.0; }
@@ -244,9 +245,9 @@ std::vector<Scalar> reflex_hip_change(bool ignores_modulation, Scalar max_modula
   p.map.tau_bl = 1e9;  // bl stays where it is put for the few seconds of this test
   Spied c(p);
   // The map's bl, set as a state loader would: k_bl bl = 2 * (-0.04) = -0.08 rad.
-  auto set_bl = [](const char* name, auto& member) {
+  auto set_bl = [](const char* name, auto& member, auto&&...) {
     if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Scalar>) {
-      if (std::string(name) == "bl") member = -0.04;
+      if (std::string(name) == "map.bl") member = -0.04;
     }
   };
   c.visit_state(set_bl);

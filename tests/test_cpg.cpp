@@ -120,7 +120,7 @@ struct StateWriter {
   Vector4 x, z;
   int written = 0;
   template <class T>
-  void operator()(const char* name, T& member) {
+  void operator()(const char* name, T& member, hurdle::StateRule = hurdle::StateRule::finite) {
     if constexpr (std::is_same_v<T, Vector4>) {
       if (std::string(name) == "x") member = x, ++written;
       if (std::string(name) == "z") member = z, ++written;
@@ -163,7 +163,8 @@ static_assert(hurdle::is_pattern_generator_v<HopfCpg>, "HopfCpg models PatternGe
 
 /// Everything a PatternGenerator needs except set_leg_boost.
 struct NoBoost {
-  struct Params {};
+  static constexpr const char* name = "NoBoost";
+  struct Params : hurdle::NoParams {};
   explicit NoBoost(const Params&) {}
   void step(Scalar) noexcept {}
   Scalar stride_phase() const noexcept { return 0; }
@@ -574,7 +575,7 @@ TEST_CASE("visit_state names the oscillator state and the filtered parameters", 
   std::vector<std::string> names;
   int const_members = 0;
   const HopfCpg& ccpg = cpg;
-  ccpg.visit_state([&](const char* name, auto& member) {
+  ccpg.visit_state([&](const char* name, auto& member, auto&&...) {
     names.emplace_back(name);
     if (std::is_const_v<std::remove_reference_t<decltype(member)>>) ++const_members;
   });

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file
 /// State files: layout, round trip, save -> load -> continue bit for bit, and rejection of every damaged or foreign file.
+#include <hurdle/hurdle.hpp>
 #include <hurdle/io/state_file.hpp>
 
 #include <cmath>
@@ -170,12 +171,20 @@ void check_round_trip_and_continue() {
 
 namespace user {
 /// A CPG policy of one's own, with its own Params (derived from HopfCpg's):
-/// it needs a fingerprint_params overload,
-/// found by argument-dependent lookup.
+/// its name and visit_params are all that io needs of it.
 class SlowCpg {
  public:
+  static constexpr const char* name = "SlowCpg";
   struct Params : hurdle::HopfCpg::Params {
     Scalar slowdown = 1.0;
+
+    template <class P, class V, hurdle::detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      using Base = std::conditional_t<std::is_const_v<P>, const hurdle::HopfCpg::Params, hurdle::HopfCpg::Params>;
+      visit_params(static_cast<Base&>(p), v);
+      v(hurdle::ParamInfo{"slowdown", "", "how much slower the CPG's time runs", "", hurdle::Bounds::above(0)},
+        p.slowdown);
+    }
   };
   explicit SlowCpg(const Params& p) : cpg_(p), slowdown_(p.slowdown) {}
   hurdle::Status step(Scalar dt) noexcept { return cpg_.step(dt / slowdown_); }
@@ -198,14 +207,9 @@ class SlowCpg {
   Scalar slowdown_;
 };
 
-inline void fingerprint_params(hurdle::io::Fingerprint& f, const SlowCpg::Params& p) {
-  hurdle::io::fingerprint_params(f, static_cast<const hurdle::HopfCpg::Params&>(p));
-  f.tag("SlowCpg");
-  f.real(p.slowdown);
-}
 }  // namespace user
 
-TEST_CASE("a policy of one's own takes part through its fingerprint_params overload", "[io]") {
+TEST_CASE("a policy of one's own takes part through its name and visit_params", "[io]") {
   using C = Controller<Lms, ConfidenceRate, GaussianGain, StmMap, user::SlowCpg>;
   auto p = small_params<C>();
   p.cpg.slowdown = 1.5;
@@ -244,7 +248,7 @@ TEST_CASE("the state file has the documented layout", "[io]") {
   for (int n = 0; n < 500; ++n) (void)s.step(c);
   const std::string f = hurdle::state_bytes(c);
   CHECK(f.substr(0, 8) == "HURDLEST");
-  CHECK(u32_at(f, 8) == 1u);
+  CHECK(u32_at(f, 8) == 2u);
   CHECK(u32_at(f, 12) == 0u);
   CHECK(u64_at(f, 16) == 3u);
   CHECK(u64_at(f, 24) == 8u);
@@ -255,11 +259,11 @@ TEST_CASE("the state file has the documented layout", "[io]") {
 
   // Members are the controller's visit_state, in order, with their types and sizes.
   std::uint32_t members = 0;
-  auto count = [&](const char*, const auto&) { ++members; };
+  auto count = [&](const char*, const auto&, auto&&...) { ++members; };
   c.visit_state(count);
   CHECK(u32_at(f, 48) == members);
-  // lms.weights is (n_f + 1) x cells = 3 x 24 reals, and holds the weights.
-  const std::size_t w = value_offset(f, "lms.weights");
+  // detection.predictor.weights is (n_f + 1) x cells = 3 x 24 reals, and holds the weights.
+  const std::size_t w = value_offset(f, "detection.predictor.weights");
   CHECK(static_cast<unsigned char>(f[w - 18]) == 1);  // MemberType::real
   CHECK(u64_at(f, w - 16) == 3u);
   CHECK(u64_at(f, w - 8) == 24u);
@@ -272,7 +276,7 @@ TEST_CASE("the state file has the documented layout", "[io]") {
     CHECK(v == weights.data()[k]);
   }
   // The reflex, a bool and a counter are in it too.
-  CHECK(u64_at(f, value_offset(f, "controller.ticks")) == 500u);
+  CHECK(u64_at(f, value_offset(f, "ticks")) == 500u);
   CHECK(static_cast<unsigned char>(f[value_offset(f, "reflex.was_in_swing") - 18]) == 3);
 }
 
@@ -428,22 +432,29 @@ TEST_CASE("a file from another configuration or a damaged record is refused by n
   SECTION("a newer format version") {
     C target(small_params<C>());
     std::string bytes = file;
-    set_u32(bytes, 8, 2);
+    set_u32(bytes, 8, 3);
     reseal(bytes);
-    expect_refused(target, bytes, StateStatus::unsupported_version, "version 2");
+    expect_refused(target, bytes, StateStatus::unsupported_version, "version 3");
+  }
+  SECTION("a version 1 file, from before the member names' one scheme") {
+    C target(small_params<C>());
+    std::string bytes = file;
+    set_u32(bytes, 8, 1);
+    reseal(bytes);
+    expect_refused(target, bytes, StateStatus::unsupported_version, "learned again");
   }
   SECTION("a renamed member, even with a valid checksum") {
     C target(small_params<C>());
     std::string bytes = file;
-    const std::size_t at = value_offset(bytes, "gain.gains") - 18 - std::strlen("gain.gains");
+    const std::size_t at = value_offset(bytes, "detection.gain.gains") - 18 - std::strlen("detection.gain.gains");
     bytes[at] = 'G';
     reseal(bytes);
-    expect_refused(target, bytes, StateStatus::layout_mismatch, "\"Gain.gains\"");
+    expect_refused(target, bytes, StateStatus::layout_mismatch, "\"Getection.gain.gains\"");
   }
   SECTION("a member of another size, even with a valid checksum") {
     C target(small_params<C>());
     std::string bytes = file;
-    const std::size_t at = value_offset(bytes, "x");
+    const std::size_t at = value_offset(bytes, "cpg.x");
     set_u64(bytes, at - 16, 2);  // rows 4 -> 2: the records after it no longer line up
     set_u64(bytes, at - 8, 2);
     reseal(bytes);
@@ -455,9 +466,9 @@ TEST_CASE("a file from another configuration or a damaged record is refused by n
     const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
     std::uint64_t bits = 0;
     std::memcpy(&bits, &nan, sizeof bits);
-    set_u64(bytes, value_offset(bytes, "lms.weights") + 8, bits);
+    set_u64(bytes, value_offset(bytes, "detection.predictor.weights") + 8, bits);
     reseal(bytes);
-    expect_refused(target, bytes, StateStatus::invalid_value, "lms.weights");
+    expect_refused(target, bytes, StateStatus::invalid_value, "detection.predictor.weights");
   }
   SECTION("an absurd count or index, even with a valid checksum") {
     C target(small_params<C>());
@@ -469,17 +480,19 @@ TEST_CASE("a file from another configuration or a damaged record is refused by n
       reseal(bytes);
       return bytes;
     };
-    expect_refused(target, with_real("rate.iterations", 2.7e241), StateStatus::invalid_value, "rate.iterations");
-    expect_refused(target, with_real("lms.calibrated", -1.0), StateStatus::invalid_value, "lms.calibrated");
+    expect_refused(target, with_real("detection.rate.iterations", 2.7e241), StateStatus::invalid_value,
+                   "detection.rate.iterations");
+    expect_refused(target, with_real("detection.predictor.calibrated", -1.0), StateStatus::invalid_value,
+                   "detection.predictor.calibrated");
     expect_refused(target, with_real("detection.iterations", 2.5), StateStatus::invalid_value, "whole number");
     std::string bytes = file;
     set_u64(bytes, value_offset(bytes, "raw.bin"), 8);  // n_p = 8
     reseal(bytes);
     expect_refused(target, bytes, StateStatus::invalid_value, "raw.bin");
     bytes = file;
-    set_u64(bytes, value_offset(bytes, "controller.ticks"), static_cast<std::uint64_t>(-5));
+    set_u64(bytes, value_offset(bytes, "ticks"), static_cast<std::uint64_t>(-5));
     reseal(bytes);
-    expect_refused(target, bytes, StateStatus::invalid_value, "below 0");
+    expect_refused(target, bytes, StateStatus::invalid_value, "\"ticks\" holds -5");
     bytes = file;
     set_u64(bytes, value_offset(bytes, "reflex.state"), 3);
     reseal(bytes);

@@ -50,7 +50,7 @@ void run(StmMap& m, Index j, Scalar dt, int ticks) {
 
 /// Overwrites one Vector member through the non-const visit_state (as a loader would).
 void set_member(StmMap& m, const std::string& name, const Vector& value) {
-  m.visit_state([&](const char* member_name, auto& member) {
+  m.visit_state([&](const char* member_name, auto& member, auto&&...) {
     if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Vector>) {
       if (name == member_name) member = value;
     }
@@ -339,7 +339,7 @@ TEST_CASE("s_j and bl saturate at DBL_MAX instead of overflowing (3.29-3.30)", "
   CHECK(m.output() == Approx(largest * (1 - e)).epsilon(1e-12));
   // From bl = -DBL_MAX, bl - s = -2 DBL_MAX overflows; the step is still
   // s (1 - e) + bl e = DBL_MAX (1 - 2 e) = -0.990025 DBL_MAX.
-  m.visit_state([&](const char* name, auto& member) {
+  m.visit_state([&](const char* name, auto& member, auto&&...) {
     if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Scalar>) {
       if (std::string(name) == "bl") member = -largest;
     }
@@ -520,7 +520,7 @@ TEST_CASE("visit_state names the whole state", "[learn]") {
   const StmMap m(GridShape{2, 3, 0}, StmMap::Params{});
   std::string names;
   Index vector_sizes = 0;
-  m.visit_state([&](const char* name, const auto& member) {
+  m.visit_state([&](const char* name, const auto& member, auto&&...) {
     names += std::string(name) + ",";
     if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Vector>) vector_sizes += member.size();
   });
@@ -531,7 +531,8 @@ TEST_CASE("visit_state names the whole state", "[learn]") {
 namespace {
 // A LearningMap look-alike without memory().
 struct MissingMemory {
-  struct Params {};
+  static constexpr const char* name = "MissingMemory";
+  struct Params : hurdle::NoParams {};
   MissingMemory(const GridShape&, const Params&) {}
   bool set_novelty(Index, hurdle::ConstVectorView) noexcept { return true; }
   bool integrate(Index, Scalar) noexcept { return true; }
@@ -776,7 +777,7 @@ TEST_CASE("every accepted extreme parameter keeps the whole map finite", "[learn
       ++accepted;
       StmMap& m = *made;
       bool finite = true;
-      const auto check = [&](const char*, const auto& member) {
+      const auto check = [&](const char*, const auto& member, auto&&...) {
         if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Vector>) {
           finite = finite && member.allFinite();
         } else if constexpr (std::is_floating_point_v<std::decay_t<decltype(member)>>) {

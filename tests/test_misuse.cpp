@@ -19,6 +19,7 @@
 #include <vector>
 
 #include <hurdle/hurdle.hpp>
+#include <hurdle/hurdle.hpp>
 #include <hurdle/io/state_file.hpp>
 
 #include <unistd.h>
@@ -38,7 +39,7 @@ constexpr Scalar kInf = std::numeric_limits<Scalar>::infinity();
 struct Snapshot {
   std::vector<std::pair<std::string, std::vector<double>>> items;
   template <class T>
-  void operator()(const char* name, const T& m) {
+  void operator()(const char* name, const T& m, hurdle::StateRule = hurdle::StateRule::finite) {
     std::vector<double> v;
     if constexpr (std::is_arithmetic_v<T> || std::is_enum_v<T>) {
       v.push_back(static_cast<double>(m));
@@ -326,8 +327,9 @@ TEMPLATE_TEST_CASE("the detection stage refuses what would make it non-finite", 
         const Snapshot after = snapshot(stage);
         for (std::size_t k = 0; k < after.items.size(); ++k) {
           const std::string& name = after.items[k].first;
+          // The stage's own records are named without a part's prefix.
           if (name.find("weights") != std::string::npos || name.find("gain.") == 0 ||
-              name.find("detection.") == 0) {
+              name.find('.') == std::string::npos) {
             CHECK(after.items[k] == before.items[k]);
           }
         }
@@ -481,11 +483,11 @@ TEST_CASE("a re-sealed state file with a value no constructor accepts is refused
     double value;
     const char* named;
   };
-  for (const Edit& e : {Edit{"duty_factor", 0.0, "duty_factor"}, Edit{"duty_factor", 1.0, "duty_factor"},
-                        Edit{"period", 0.0, "period"}, Edit{"period", -1.0, "period"}, Edit{"x", 1e300, "x"},
-                        Edit{"z", -11.0, "z"}, Edit{"cpg.duty_factor_target", 0.0, "cpg.duty_factor_target"},
-                        Edit{"phase_relation", 1.0, "phase_relation"}, Edit{"hip_amplitude", -0.1, "hip_amplitude"},
-                        Edit{"rate.confidence", 1.5, "rate.confidence"}, Edit{"gain.gains", 0.0, "gain.gains"},
+  for (const Edit& e : {Edit{"cpg.duty_factor", 0.0, "cpg.duty_factor"}, Edit{"cpg.duty_factor", 1.0, "cpg.duty_factor"},
+                        Edit{"cpg.period", 0.0, "cpg.period"}, Edit{"cpg.period", -1.0, "cpg.period"}, Edit{"cpg.x", 1e300, "cpg.x"},
+                        Edit{"cpg.z", -11.0, "cpg.z"}, Edit{"cpg.duty_factor_target", 0.0, "cpg.duty_factor_target"},
+                        Edit{"cpg.phase_relation", 1.0, "cpg.phase_relation"}, Edit{"cpg.hip_amplitude", -0.1, "cpg.hip_amplitude"},
+                        Edit{"detection.rate.confidence", 1.5, "detection.rate.confidence"}, Edit{"detection.gain.gains", 0.0, "detection.gain.gains"},
                         Edit{"reflex.cooldown_left", -1.0, "reflex.cooldown_left"}}) {
     const std::size_t at = member_value_offset(good, e.member);
     REQUIRE(at != std::string::npos);
@@ -496,7 +498,7 @@ TEST_CASE("a re-sealed state file with a value no constructor accepts is refused
     CHECK(state_bytes(target) == before);
   }
   // The same edit with an in-range value loads: the check is a range, not a mismatch.
-  CHECK(load_state_bytes(target, resealed(good, member_value_offset(good, "x"), 0.5)).ok());
+  CHECK(load_state_bytes(target, resealed(good, member_value_offset(good, "cpg.x"), 0.5)).ok());
 }
 
 TEST_CASE("a 5 GiB state file is refused from its header, without reading it", "[misuse][io]") {

@@ -238,7 +238,7 @@ TEST_CASE("non-finite or wrongly sized samples are rejected - counted and kept o
   CHECK(d.rejected_samples() == 5);
 }
 
-TEST_CASE("visit_state names the running maxima and the counters", "[raw]") {
+TEST_CASE("visit_state names the whole state: maxima, counters, the phase in progress, the last record", "[raw]") {
   StrideDivider d(GridShape{2, 2, 0}, StrideDivider::Params{});
   CHECK_FALSE(d.add(0.2, Vector(), vec({3, 1})));
   std::string names;
@@ -246,19 +246,29 @@ TEST_CASE("visit_state names the running maxima and the counters", "[raw]") {
   struct Collector {
     std::string& names;
     int& vectors;
-    void operator()(const char* name, const Vector& v) {
+    void operator()(const char* name, const Vector& v, hurdle::StateRule = hurdle::StateRule::finite) {
       names += std::string(name) + ",";
       vectors += static_cast<int>(v.size());
     }
-    void operator()(const char* name, const hurdle::Index&) { names += std::string(name) + ","; }
+    void operator()(const char* name, const hurdle::Index&, hurdle::StateRule = hurdle::StateRule::finite) {
+      names += std::string(name) + ",";
+    }
+    void operator()(const char* name, const Scalar&, hurdle::StateRule = hurdle::StateRule::finite) {
+      names += std::string(name) + ",";
+    }
+    void operator()(const char* name, const bool&, hurdle::StateRule = hurdle::StateRule::finite) {
+      names += std::string(name) + ",";
+    }
   };
   const StrideDivider& cd = d;
   cd.visit_state(Collector{names, vectors});
-  CHECK(names == "range_max,emitted_records,rejected_samples,discarded_phases,");
-  CHECK(vectors == 2);
+  CHECK(names ==
+        "range_max,emitted_records,rejected_samples,discarded_phases,bin,ticks,bin_whole,last_phase,feature_sum,"
+        "range_sum,features,ranges,inputs,completed_phase,");
+  CHECK(vectors == 2 + 0 + 2 + 0 + 2 + 1);  // range_max, the sums, the record, inputs = [1]
 
   // The non-const overload lets a loader restore the state.
-  d.visit_state([](const char* name, auto& member) {
+  d.visit_state([](const char* name, auto& member, auto&&...) {
     if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Vector>) {
       if (std::string(name) == "range_max") member = vec({6, 2});
     }

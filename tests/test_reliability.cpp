@@ -8,6 +8,7 @@
 #undef NDEBUG
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <hurdle/hurdle.hpp>
+#include <hurdle/testing/conformance.hpp>
 #include <hurdle/io/state_file.hpp>
 
 #include <atomic>
@@ -101,7 +102,7 @@ class NoAllocationRegion {
 template <class C>
 std::vector<std::pair<std::string, std::string>> snapshot(const C& c, const std::set<std::string>& ignore = {}) {
   std::vector<std::pair<std::string, std::string>> out;
-  auto visit = [&](const char* name, const auto& member) {
+  auto visit = [&](const char* name, const auto& member, auto&&...) {
     if (ignore.count(name) != 0) return;
     std::string bytes;
     hurdle::io::StateWriter w(bytes);
@@ -126,7 +127,7 @@ std::string first_difference(const C& a, const C& b, const std::set<std::string>
 template <class S>
 bool all_finite(const S& s, std::string* bad = nullptr) {
   bool ok = true;
-  auto visit = [&](const char* name, const auto& member) {
+  auto visit = [&](const char* name, const auto& member, auto&&...) {
     using T = std::decay_t<decltype(member)>;
     bool finite = true;
     if constexpr (hurdle::io::is_eigen_dense<T>::value) {
@@ -514,8 +515,7 @@ TEST_CASE("non-finite and out-of-range samples never reach the learned state", "
                            unprotected_stream.targets());
   }
   REQUIRE(controllers[0].detection().iterations().sum() > 250);  // 35 s of walking, 8 phases
-  const std::set<std::string> counters = {"rejected_samples", "controller.rejected_samples",
-                                          "controller.out_of_range_samples"};
+  const std::set<std::string> counters = {"raw.rejected_samples", "rejected_samples", "out_of_range_samples"};
   for (std::size_t k = 1; k < kinds.size(); ++k) {
     INFO("kind " << k);
     CHECK(first_difference(controllers[0], controllers[k], counters).empty());
@@ -583,14 +583,14 @@ TEST_CASE("a bad dt or size advances nothing and holds the set-points", "[reliab
   // Nothing but the bad-tick counter changed.
   Ctl reference(small());
   REQUIRE(hurdle::load_state_bytes(reference, before).ok());
-  CHECK(first_difference(c, reference, {"controller.bad_ticks"}).empty());
+  CHECK(first_difference(c, reference, {"bad_ticks"}).empty());
 
   // Wrong sizes: not even counted.
   Vector x3 = Vector::Zero(3), y2 = Vector::Zero(2), q7 = Vector::Zero(7);
   CHECK(c.tick(x3, s.y(), s.input(), s.targets()).status == TickStatus::bad_size);
   CHECK(c.tick(s.x(), y2, s.input(), s.targets()).status == TickStatus::bad_size);
   CHECK(c.tick(s.x(), s.y(), s.input(), q7).status == TickStatus::bad_size);
-  CHECK(first_difference(c, reference, {"controller.bad_ticks"}).empty());
+  CHECK(first_difference(c, reference, {"bad_ticks"}).empty());
 
   // dt = max_dt exactly is a valid tick.
   s.next(c);
@@ -626,23 +626,32 @@ TEST_CASE("the same inputs give bit-identical set-points and saved state", "[rel
   compare(std::common_type<Controller<Nlms, ConfidenceRate, GaussianGain>>{});
 }
 
-TEST_CASE("every parameter is checked at construction, naming it and its bound", "[reliability][config]") {
+TEST_CASE("every described parameter is refused outside its bounds, naming it", "[reliability][config]") {
+  // Derived from the descriptions (visit_params): each field of a whole
+  // controller's Params, just outside its bounds and at NaN (and at +-inf
+  // where they ask for finite values), must be refused by name.
+  const auto check = [](auto tag) {
+    using C = typename decltype(tag)::type;
+    typename C::Params p;
+    p.shape = GridShape{3, 8, 2};
+    const auto problems = hurdle::testing::check_bounds_refused(p, [](const typename C::Params& q) { C c(q); });
+    for (const auto& line : problems) FAIL_CHECK(line);
+    CHECK(hurdle::testing::leaves(p).size() > 60);
+  };
+  check(std::common_type<Controller<Lms, ConfidenceRate, GaussianGain>>{});
+  check(std::common_type<Controller<Nlms, ConstantRate, ConfidenceGain>>{});
+  check(std::common_type<Controller<Newton, ConfidenceRate, ConfidenceGain>>{});
+  check(std::common_type<Controller<Rls, ConstantRate, GaussianGain>>{});
+}
+
+TEST_CASE("the rules that tie parameters together are checked at construction, naming them",
+          "[reliability][config]") {
   SECTION("controller") {
     controller_rejects([](Ctl::Params& p) { p.shape.sensors = 0; }, "sensors", ">= 1");
     controller_rejects([](Ctl::Params& p) { p.shape.phases = 0; }, "phases", ">= 1");
     controller_rejects([](Ctl::Params& p) { p.shape.features = -1; }, "features", ">= 0");
-    controller_rejects([](Ctl::Params& p) { p.stride_gain = -0.1; }, "stride_gain", ">= 0");
-    controller_rejects([](Ctl::Params& p) { p.stride_gain = kInf; }, "stride_gain", "finite");
-    controller_rejects([](Ctl::Params& p) { p.stride_length = 0; }, "stride_length", "> 0");
-    controller_rejects([](Ctl::Params& p) { p.stride_length = kNaN; }, "stride_length", "> 0");
-    controller_rejects([](Ctl::Params& p) { p.max_dt = 0; }, "max_dt", "(0, 1]");
-    controller_rejects([](Ctl::Params& p) { p.max_dt = kInf; }, "max_dt", "(0, 1]");
-    controller_rejects([](Ctl::Params& p) { p.reflex_sensors = 0; }, "reflex_sensors", "[1, n_s]");
     controller_rejects([](Ctl::Params& p) { p.reflex_sensors = 4; }, "reflex_sensors", "[1, n_s]");
     controller_rejects([](Ctl::Params& p) { p.min_range = 5, p.max_range = 5; }, "min_range", "< max_range");
-    controller_rejects([](Ctl::Params& p) { p.max_range = kNaN; }, "min_range", "< max_range");
-    controller_rejects([](Ctl::Params& p) { p.max_feature = 0; }, "max_feature", "> 0");
-    controller_rejects([](Ctl::Params& p) { p.max_feature = kInf; }, "max_feature", "finite");
     controller_rejects([](Ctl::Params& p) { p.reflex_trigger = static_cast<hurdle::ReflexTrigger>(7); },
                        "reflex_trigger", "distance, detection or both");
   }
@@ -671,108 +680,29 @@ TEST_CASE("every parameter is checked at construction, naming it and its bound",
     controller_rejects([](Ctl::Params& p) { p.raw.feature_offset = Vector::Constant(2, kNaN); }, "feature_offset[k]",
                        "finite");
   }
-  SECTION("detection stage") {
-    controller_rejects([](Ctl::Params& p) { p.detection.threshold = kNaN; }, "threshold", ">= 0");
-    controller_rejects([](Ctl::Params& p) { p.detection.warmup_iterations = -1; }, "warmup_iterations", ">= 0");
-    controller_rejects([](Ctl::Params& p) { p.detection.polarity = static_cast<hurdle::Polarity>(5); }, "polarity",
-                       "both or nearer");
-  }
-  SECTION("predictors") {
-    policy_rejects<Lms>([](Lms::Params& p) { p.rate_divisor = 0; }, "rate_divisor", ">= 1e-6");
-    policy_rejects<Lms>([](Lms::Params& p) { p.rate_divisor = kNaN; }, "rate_divisor", ">= 1e-6");
-    // The fuzzer's find: a subnormal kappa made eta = 1 / (kappa lambda_max) infinite.
+  SECTION("policies") {
+    // A subnormal kappa made eta = 1 / (kappa lambda_max) infinite.
     policy_rejects<Lms>([](Lms::Params& p) { p.rate_divisor = 5e-324; }, "rate_divisor", ">= 1e-6");
-    policy_rejects<Lms>([](Lms::Params& p) { p.calibration_samples = 0; }, "calibration_samples", ">= 1");
-    policy_rejects<Lms>([](Lms::Params& p) { p.fixed_rate = -1; }, "fixed_rate", ">= 0");
-    policy_rejects<Lms>([](Lms::Params& p) { p.fixed_rate = kInf; }, "fixed_rate", "finite");
-    policy_rejects<Nlms>([](Nlms::Params& p) { p.step = 2; }, "step", "(0, 2)");
-    policy_rejects<Nlms>([](Nlms::Params& p) { p.step = kNaN; }, "step", "(0, 2)");
-    policy_rejects<Nlms>([](Nlms::Params& p) { p.epsilon = 0; }, "epsilon", "> 0");
-    policy_rejects<Nlms>([](Nlms::Params& p) { p.epsilon = kInf; }, "epsilon", "finite");
-    policy_rejects<Newton>([](Newton::Params& p) { p.forgetting = 0; }, "forgetting", "[1e-6, 1]");
-    policy_rejects<Newton>([](Newton::Params& p) { p.forgetting = 1e-7; }, "forgetting", "[1e-6, 1]");
-    policy_rejects<Newton>([](Newton::Params& p) { p.forgetting = kNaN; }, "forgetting", "[1e-6, 1]");
-    policy_rejects<Newton>([](Newton::Params& p) { p.initial_inverse = 0; }, "initial_inverse", "(0, 1e12]");
-    policy_rejects<Newton>([](Newton::Params& p) { p.initial_inverse = 2e12; }, "initial_inverse", "(0, 1e12]");
-    policy_rejects<Newton>([](Newton::Params& p) { p.initial_inverse = kInf; }, "initial_inverse", "finite");
-    policy_rejects<Newton>([](Newton::Params& p) { p.regularization = -1; }, "regularization", "[0, 1e12]");
-    policy_rejects<Newton>([](Newton::Params& p) { p.regularization = 2e12; }, "regularization", "[0, 1e12]");
-    policy_rejects<Newton>([](Newton::Params& p) { p.regularization = kInf; }, "regularization", "finite");
-    policy_rejects<Newton>([](Newton::Params& p) { p.max_rate = 0; }, "max_rate", "> 0");
-    policy_rejects<Newton>([](Newton::Params& p) { p.max_rate = kInf; }, "max_rate", "finite");
-    policy_rejects<Rls>([](Rls::Params& p) { p.min_forgetting = 1.5; }, "min_forgetting", "[1e-6, 1]");
-    policy_rejects<Rls>([](Rls::Params& p) { p.min_forgetting = 1e-300; }, "min_forgetting", "[1e-6, 1]");
-    policy_rejects<Rls>([](Rls::Params& p) { p.initial_inverse = kNaN; }, "initial_inverse", "(0, 1e12]");
-    policy_rejects<Rls>([](Rls::Params& p) { p.initial_inverse = 1e300; }, "initial_inverse", "(0, 1e12]");
-    policy_rejects<Rls>([](Rls::Params& p) { p.initial_inverse = kInf; }, "initial_inverse", "finite");
-    policy_rejects<Rls>([](Rls::Params& p) { p.regularization = kInf; }, "regularization", "finite");
-    policy_rejects<Rls>([](Rls::Params& p) { p.regularization = 1.7e308; }, "regularization", "[0, 1e12]");
-  }
-  SECTION("rate schedules") {
-    policy_rejects<ConstantRate>([](ConstantRate::Params& p) { p.scale = 0; }, "scale", "> 0");
-    policy_rejects<ConstantRate>([](ConstantRate::Params& p) { p.scale = kInf; }, "scale", "finite");
-    policy_rejects<ConfidenceRate>([](ConfidenceRate::Params& p) { p.alpha1 = 1.2; }, "alpha1", "[0, 1]");
-    policy_rejects<ConfidenceRate>([](ConfidenceRate::Params& p) { p.alpha2 = kNaN; }, "alpha2", "[0, 1]");
     policy_rejects<ConfidenceRate>([](ConfidenceRate::Params& p) { p.alpha1 = 0.5; }, "alpha1 + alpha2", "1");
-    policy_rejects<ConfidenceRate>([](ConfidenceRate::Params& p) { p.window = 0; }, "window", ">= 1");
-  }
-  SECTION("gain rules") {
-    policy_rejects<GaussianGain>([](GaussianGain::Params& p) { p.sigma = 0; }, "sigma", "> 0");
-    policy_rejects<GaussianGain>([](GaussianGain::Params& p) { p.sigma = kNaN; }, "sigma", "> 0");
-    policy_rejects<GaussianGain>([](GaussianGain::Params& p) { p.mean = kNaN; }, "mean", "finite");
-    policy_rejects<GaussianGain>([](GaussianGain::Params& p) { p.bounds.rate = 2; }, "rate (alpha_gf)", "(0, 2)");
-    policy_rejects<ConfidenceGain>([](ConfidenceGain::Params& p) { p.bounds.rate = kNaN; }, "rate (alpha_gf)",
-                                   "(0, 2)");
-    policy_rejects<ConfidenceGain>([](ConfidenceGain::Params& p) { p.bounds.max_gain = 0; }, "max_gain", "> 0");
-    policy_rejects<ConfidenceGain>([](ConfidenceGain::Params& p) { p.bounds.max_gain = kInf; }, "max_gain",
-                                   "finite");
-    policy_rejects<GaussianGain>([](GaussianGain::Params& p) { p.bounds.min_gain = 0; }, "min_gain",
+    policy_rejects<GaussianGain>([](GaussianGain::Params& p) { p.bounds.min_gain = 2; }, "min_gain",
                                  "(0, max_gain]");
     policy_rejects<GaussianGain>([](GaussianGain::Params& p) { p.bounds.initial_gain = 3; }, "initial_gain",
                                  "[min_gain, max_gain]");
-  }
-  SECTION("learning map") {
-    policy_rejects<StmMap>([](StmMap::Params& p) { p.tau_act = 0; }, "tau_act", "finite and > 0");
-    policy_rejects<StmMap>([](StmMap::Params& p) { p.tau_bl = kNaN; }, "tau_bl", "finite and > 0");
-    policy_rejects<StmMap>([](StmMap::Params& p) { p.stm_time_scale = kInf; }, "stm_time_scale", "finite and > 0");
-    policy_rejects<StmMap>([](StmMap::Params& p) { p.stm_tau_rise = -1; }, "stm_tau_rise", "finite and > 0");
     policy_rejects<StmMap>([](StmMap::Params& p) { p.stm_tau_decay = 0.5; }, "stm_tau_decay", ">= stm_tau_rise");
-    policy_rejects<StmMap>([](StmMap::Params& p) { p.stm_steepness = 0; }, "stm_steepness", "finite and > 0");
-    policy_rejects<StmMap>([](StmMap::Params& p) { p.alpha_stm = kNaN; }, "alpha_stm", "finite and > 0");
-    policy_rejects<StmMap>([](StmMap::Params& p) { p.c = 0; }, "c", "finite and > 0");
-    policy_rejects<StmMap>([](StmMap::Params& p) { p.cooldown = -1; }, "cooldown", "finite and >= 0");
-    policy_rejects<StmMap>([](StmMap::Params& p) { p.min_weight_norm = kNaN; }, "min_weight_norm", "finite and > 0");
     policy_rejects<StmMap>([](StmMap::Params& p) { p.max_weight_norm = 0.9; }, "max_weight_norm",
                            ">= min_weight_norm");
-    policy_rejects<StmMap>([](StmMap::Params& p) { p.memory_floor = -1; }, "memory_floor", "finite and >= 0");
   }
   SECTION("CPG and reflex") {
-    controller_rejects([](Ctl::Params& p) { p.cpg.period = kNaN; }, "period", "> 0 s");
-    controller_rejects([](Ctl::Params& p) { p.cpg.gait.duty_factor = 0; }, "duty_factor", "(0, 1)");
-    controller_rejects([](Ctl::Params& p) { p.cpg.gait.phase_relation = kNaN; }, "phase_relation", "[0, 1)");
-    controller_rejects([](Ctl::Params& p) { p.cpg.alpha = 0; }, "alpha", "> 0");
-    controller_rejects([](Ctl::Params& p) { p.cpg.coupling = -1; }, "coupling", "[0, alpha/3)");
-    controller_rejects([](Ctl::Params& p) { p.cpg.logistic_slope = kNaN; }, "logistic_slope", "[1, 1000]");
+    controller_rejects([](Ctl::Params& p) { p.cpg.coupling = 2; }, "coupling", "[0, alpha/3)");
     controller_rejects([](Ctl::Params& p) { p.cpg.max_substep = 1; }, "max_substep", "period/20");
-    controller_rejects([](Ctl::Params& p) { p.cpg.max_substep = 1e-300; }, "max_substep", "[1e-6");
     controller_rejects([](Ctl::Params& p) { p.cpg.alpha = 1e6; }, "alpha * max_substep", "<= 0.5");
-    controller_rejects([](Ctl::Params& p) { p.cpg.amplitude_time_constant = 0; }, "amplitude_time_constant", "> 0");
-    controller_rejects([](Ctl::Params& p) { p.cpg.gait_time_constant = kNaN; }, "gait_time_constant", "> 0");
-    controller_rejects([](Ctl::Params& p) { p.cpg.knee_smoothing = 0.6; }, "knee_smoothing", "[0, 0.5]");
-    controller_rejects([](Ctl::Params& p) { p.cpg.reference_leg = 4; }, "reference_leg", "[0, 4)");
-    controller_rejects([](Ctl::Params& p) { p.cpg.hip_amplitude(2) = -0.1; }, "hip_amplitude[i]", ">= 0");
-    controller_rejects([](Ctl::Params& p) { p.cpg.knee_amplitude(0) = kInf; }, "knee_amplitude[i]", "finite");
-    controller_rejects([](Ctl::Params& p) { p.cpg.hip_offset(1) = kNaN; }, "hip_offset[i]", "finite");
-    controller_rejects([](Ctl::Params& p) { p.cpg.knee_offset(3) = kInf; }, "knee_offset[i]", "finite");
     controller_rejects([](Ctl::Params& p) { p.cpg.hip_sign(0) = 0.5; }, "hip_sign[i]", "+1 or -1");
-    controller_rejects([](Ctl::Params& p) { p.reflex.leg = -1; }, "leg", "[0, 4)");
-    controller_rejects([](Ctl::Params& p) { p.reflex.distance_factor = 0; }, "distance_factor", "> 0");
-    controller_rejects([](Ctl::Params& p) { p.reflex.hip_boost = kNaN; }, "hip_boost", ">= 0");
-    controller_rejects([](Ctl::Params& p) { p.reflex.knee_boost = -1; }, "knee_boost", ">= 0");
-    controller_rejects([](Ctl::Params& p) { p.reflex.cooldown = kInf; }, "cooldown", "finite");
-    controller_rejects([](Ctl::Params& p) { p.reflex.hip_hold = -0.1; }, "hip_hold", ">= 0 s");
-    controller_rejects([](Ctl::Params& p) { p.reflex.arming_hysteresis = 0.5; }, "arming_hysteresis", "[0, 0.5)");
-    controller_rejects([](Ctl::Params& p) { p.max_stride_modulation = 0; }, "max_stride_modulation", "> 0 rad");
+    controller_rejects(
+        [](Ctl::Params& p) {
+          p.cpg.logistic_slope = 1;
+          p.cpg.gait.duty_factor = 0.99;
+        },
+        "duty_factor", "rates are positive");
   }
 }
 
@@ -789,91 +719,25 @@ namespace {
 #define HURDLE_EXTREME_TICKS 1500
 #endif
 
-template <class P>
-using ParamSetter = std::pair<const char*, std::function<void(P&, Scalar)>>;
-
-/// Every Scalar field of a Controller's Params (policy-specific ones through
-/// their Params types), one setter each.
+/// Every real field of a Controller's Params (a vector: all its values at
+/// once), from the descriptions, and the two weight norms together (each
+/// alone is refused beyond the other).
 template <class C>
-std::vector<ParamSetter<typename C::Params>> scalar_fields() {
-  using P = typename C::Params;
-  std::vector<ParamSetter<P>> f;
-#define HURDLE_FIELD(expr) f.push_back({#expr, [](P& p, Scalar v) { p.expr = v; }})
-  HURDLE_FIELD(stride_gain);
-  HURDLE_FIELD(max_stride_modulation);
-  HURDLE_FIELD(stride_length);
-  HURDLE_FIELD(max_dt);
-  HURDLE_FIELD(min_range);
-  HURDLE_FIELD(max_range);
-  HURDLE_FIELD(max_feature);
-  HURDLE_FIELD(raw.range_floor);
-  HURDLE_FIELD(detection.threshold);
-  using Pred = std::decay_t<decltype(P{}.detection.predictor)>;
-  if constexpr (std::is_same_v<Pred, Lms::Params>) {
-    HURDLE_FIELD(detection.predictor.rate_divisor);
-    HURDLE_FIELD(detection.predictor.fixed_rate);
-  } else if constexpr (std::is_same_v<Pred, Nlms::Params>) {
-    HURDLE_FIELD(detection.predictor.step);
-    HURDLE_FIELD(detection.predictor.epsilon);
-  } else if constexpr (std::is_same_v<Pred, Newton::Params>) {
-    HURDLE_FIELD(detection.predictor.forgetting);
-    HURDLE_FIELD(detection.predictor.initial_inverse);
-    HURDLE_FIELD(detection.predictor.regularization);
-    HURDLE_FIELD(detection.predictor.max_rate);
+std::vector<std::string> real_fields() {
+  std::vector<std::string> names;
+  for (const auto& leaf : hurdle::testing::leaves(typename C::Params{}))
+    if (leaf.is_real && leaf.size > 0 && leaf.name.rfind("shape.", 0) != 0) names.push_back(leaf.name);
+  names.push_back("map weight norms (both)");
+  return names;
+}
+
+template <class P>
+void set_field(P& p, const std::string& name, Scalar v) {
+  if (name == "map weight norms (both)") {
+    p.map.min_weight_norm = p.map.max_weight_norm = v;
   } else {
-    HURDLE_FIELD(detection.predictor.min_forgetting);
-    HURDLE_FIELD(detection.predictor.initial_inverse);
-    HURDLE_FIELD(detection.predictor.regularization);
+    REQUIRE(hurdle::testing::set_leaf(p, name, v));
   }
-  if constexpr (std::is_same_v<std::decay_t<decltype(P{}.detection.rate)>, ConstantRate::Params>) {
-    HURDLE_FIELD(detection.rate.scale);
-  } else {
-    HURDLE_FIELD(detection.rate.alpha1);
-  }
-  HURDLE_FIELD(detection.gain.bounds.rate);
-  HURDLE_FIELD(detection.gain.bounds.max_gain);
-  HURDLE_FIELD(detection.gain.bounds.initial_gain);
-  HURDLE_FIELD(detection.gain.bounds.min_gain);
-  f.push_back({"detection.gain.bounds (all three)", [](P& p, Scalar v) {
-                 p.detection.gain.bounds.max_gain = p.detection.gain.bounds.initial_gain =
-                     p.detection.gain.bounds.min_gain = v;
-               }});
-  if constexpr (std::is_same_v<std::decay_t<decltype(P{}.detection.gain)>, GaussianGain::Params>) {
-    HURDLE_FIELD(detection.gain.mean);
-    HURDLE_FIELD(detection.gain.sigma);
-  }
-  HURDLE_FIELD(map.tau_act);
-  HURDLE_FIELD(map.tau_bl);
-  HURDLE_FIELD(map.stm_time_scale);
-  HURDLE_FIELD(map.stm_tau_rise);
-  HURDLE_FIELD(map.stm_tau_decay);
-  HURDLE_FIELD(map.stm_steepness);
-  HURDLE_FIELD(map.alpha_stm);
-  HURDLE_FIELD(map.c);
-  HURDLE_FIELD(map.max_weight_norm);
-  f.push_back({"map weight norms (both)", [](P& p, Scalar v) { p.map.min_weight_norm = p.map.max_weight_norm = v; }});
-  HURDLE_FIELD(map.cooldown);
-  HURDLE_FIELD(map.memory_floor);
-  HURDLE_FIELD(cpg.period);
-  HURDLE_FIELD(cpg.gait.duty_factor);
-  HURDLE_FIELD(cpg.gait.phase_relation);
-  HURDLE_FIELD(cpg.alpha);
-  HURDLE_FIELD(cpg.coupling);
-  HURDLE_FIELD(cpg.logistic_slope);
-  HURDLE_FIELD(cpg.amplitude_time_constant);
-  HURDLE_FIELD(cpg.gait_time_constant);
-  HURDLE_FIELD(cpg.knee_smoothing);
-  f.push_back({"cpg.hip_amplitude", [](P& p, Scalar v) { p.cpg.hip_amplitude.setConstant(v); }});
-  f.push_back({"cpg.knee_amplitude", [](P& p, Scalar v) { p.cpg.knee_amplitude.setConstant(v); }});
-  f.push_back({"cpg.hip_offset", [](P& p, Scalar v) { p.cpg.hip_offset.setConstant(v); }});
-  HURDLE_FIELD(reflex.distance_factor);
-  HURDLE_FIELD(reflex.hip_boost);
-  HURDLE_FIELD(reflex.knee_boost);
-  HURDLE_FIELD(reflex.cooldown);
-  HURDLE_FIELD(reflex.hip_hold);
-  HURDLE_FIELD(reflex.arming_hysteresis);
-#undef HURDLE_FIELD
-  return f;
 }
 
 /// Each field at each extreme value: refused at construction, or finite
@@ -884,11 +748,11 @@ template <class C>
 void check_extreme_parameters(int& accepted) {
   const Scalar values[] = {std::numeric_limits<Scalar>::denorm_min(), 1e-300, 1e-12, 1e-6, -1e-6, 1e6, 1e12, -1e6,
                            1e300, -1e300, std::numeric_limits<Scalar>::max()};
-  for (const auto& [name, set] : scalar_fields<C>()) {
+  for (const std::string& name : real_fields<C>()) {
     for (const Scalar value : values) {
       typename C::Params p;
       p.shape = GridShape{3, 6, 4};
-      set(p, value);
+      set_field(p, name, value);
       std::optional<C> made;
       try {
         made.emplace(p);
@@ -926,8 +790,8 @@ void check_extreme_parameters(int& accepted) {
 }  // namespace
 
 TEST_CASE("every accepted extreme parameter keeps the controller finite", "[reliability][config]") {
-  // 11 values from denorm_min to DBL_MAX, both signs, for each of ~55 fields
-  // and 8 policy combinations. Before this check existed such a sweep found
+  // 11 values from denorm_min to DBL_MAX, both signs, for each real field
+  // the descriptions name and 8 policy combinations. Before this check existed such a sweep found
   // 109 configurations that were accepted and then went non-finite (STM map,
   // detections, predictor rates and inverse Hessians).
   int accepted = 0;

@@ -15,6 +15,7 @@
 #include "hurdle/learn/concept.hpp"
 #include "hurdle/learn/stm_map.hpp"
 #include "hurdle/novelty/gaussian_gain.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/predict/lms.hpp"
 #include "hurdle/predict/rate.hpp"
 #include "hurdle/raw/stride_divider.hpp"
@@ -74,6 +75,15 @@ struct TickInput {
 /// the confidence rate, Gaussian gain, STM map, Hopf CPG. Every policy is
 /// checked at compile time against its concept. All memory is allocated in
 /// the constructor; tick() is noexcept and never allocates.
+namespace detail {
+template <class T, class = void>
+struct has_invalid_state : std::false_type {};
+template <class T>
+struct has_invalid_state<T, std::void_t<decltype(std::declval<const T&>().invalid_state())>> : std::true_type {};
+}  // namespace detail
+template <class T>
+inline constexpr bool has_invalid_state_v = detail::has_invalid_state<T>::value;
+
 template <class PredictorT = Lms, class RateT = ConfidenceRate, class GainT = GaussianGain, class MapT = StmMap,
           class CpgT = HopfCpg>
 class Controller {
@@ -105,19 +115,14 @@ class Controller {
     typename Cpg::Params cpg{};
     StepOverReflex::Params reflex{};
     ReflexTrigger reflex_trigger = ReflexTrigger::distance;
-    /// Detection trigger: a nearer-than-expected detection on one of the
-    /// first `reflex_sensors` sensors arms the reflex, >= 1.
     Index reflex_sensors = 2;
-    /// k_bl, rad of hip-swing amplitude per unit of bl, >= 0. bl is bounded
-    /// by the STM magnitudes of an approach (~0.05, since each phase's
-    /// weights have unit norm), so k_bl must be large for bl to move the
-    /// paw by a fraction of a stride: 2 rad gives ~0.1 rad on a 0.3 rad
-    /// hip amplitude. Robot-specific; the dissertation's 200 is in its units.
+    /// bl is bounded by the STM magnitudes of an approach (~0.05, since
+    /// each phase's weights have unit norm), so k_bl must be large for bl to
+    /// move the paw by a fraction of a stride: 2 rad gives ~0.1 rad on a 0.3
+    /// rad hip amplitude. Robot-specific; the dissertation's 200 is in its units.
     Scalar stride_gain = 2.0;
-    /// Bound on the stride modulation, rad, > 0 (infinite: none): the CPG is
-    /// given k_bl bl clamped to [-max, +max]. A learned map whose weights
-    /// may grow (StmMap::Params::max_weight_norm > 1) can otherwise ask for
-    /// a hip amplitude the robot cannot walk with.
+    /// A learned map whose weights may grow (StmMap::Params::max_weight_norm
+    /// > 1) can otherwise ask for a hip amplitude the robot cannot walk with.
     Scalar max_stride_modulation = std::numeric_limits<Scalar>::infinity();
     /// true: while the reflex boosts the stepping leg's hip (its swing and
     /// StepOverReflex::Params::hip_hold), that leg's hip amplitude is
@@ -128,22 +133,58 @@ class Controller {
     /// reflex fires and would shorten the step over by about as much as the
     /// learning moved the paw (the ODE example: ~1.5 cm of a 7 cm stride).
     bool reflex_ignores_modulation = false;
-    /// L, m, used when a tick gives no stride length, > 0.
     Scalar stride_length = 0.07;
-    /// Longest accepted tick, s, > 0.
     Scalar max_dt = 0.05;
-    /// Out-of-range rule. A tick whose finite range reading lies outside
-    /// [min_range, max_range], or one of whose features has |x| > max_feature
-    /// (raw sensor units, before the raw layer's normalisation), is treated
-    /// like a non-finite one: it never reaches the raw layer (so it cannot
-    /// become a running maximum or enter an average) nor any learned state,
-    /// the tick's status is TickStatus::out_of_range and it is counted in
-    /// out_of_range_samples(). Rejected, not clamped: a clamped glitch would
-    /// still be learned. The defaults only catch glitches; set the sensors'
-    /// datasheet ranges. min_range < max_range (either may be infinite), max_feature > 0.
+    /// The out-of-range rule: a tick with a finite range outside [min_range,
+    /// max_range] or a feature with |x| > max_feature (raw units, before the
+    /// raw layer's normalisation) is treated like a non-finite one: it never
+    /// reaches the raw layer (so it cannot become a running maximum or enter
+    /// an average) nor any learned state, and is counted. Rejected, not
+    /// clamped: a clamped glitch would still be learned. The defaults only
+    /// catch glitches; set the sensors' datasheet ranges.
     Scalar min_range = 0.0;
     Scalar max_range = 1e6;
     Scalar max_feature = 1e6;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      v(ParamInfo{"shape.sensors", "n_s", "range sensors", "", Bounds::at_least(1)}, p.shape.sensors);
+      v(ParamInfo{"shape.phases", "n_p", "stride phases", "", Bounds::at_least(1)}, p.shape.phases);
+      v(ParamInfo{"shape.features", "n_f", "proprioceptive features", "", Bounds::at_least(0)}, p.shape.features);
+      detail::visit_nested(p.raw, "raw", v);
+      detail::visit_nested(p.detection, "detection", v);
+      const PolicyName map_name{Map::name};
+      v(ParamInfo{"map", "", "the learning map", "", Bounds::any()}, map_name);
+      detail::visit_nested(p.map, "map", v);
+      const PolicyName cpg_name{Cpg::name};
+      v(ParamInfo{"cpg", "", "the pattern generator", "", Bounds::any()}, cpg_name);
+      detail::visit_nested(p.cpg, "cpg", v);
+      detail::visit_nested(p.reflex, "reflex", v);
+      v(ParamInfo{"reflex_trigger", "", "what arms the step-over reflex", "", Bounds::in(0, 2),
+                  "distance|detection|both"},
+        p.reflex_trigger);
+      v(ParamInfo{"reflex_sensors", "", "detection trigger: a nearer detection on one of the first this many "
+                  "sensors arms the reflex, <= n_s", "", Bounds::at_least(1)},
+        p.reflex_sensors);
+      v(ParamInfo{"stride_gain", "k_bl", "hip-swing amplitude per unit of bl", "rad", Bounds::at_least(0)},
+        p.stride_gain);
+      v(ParamInfo{"max_stride_modulation", "", "k_bl bl is clamped to +-this (infinite: no clamp)", "rad",
+                  Bounds::above(0).or_infinite()},
+        p.max_stride_modulation);
+      v(ParamInfo{"reflex_ignores_modulation", "", "the reflex swing's hip amplitude is A + k_rs whatever k_bl bl is",
+                  "", Bounds::any()},
+        p.reflex_ignores_modulation);
+      v(ParamInfo{"stride_length", "L", "the usual stride length, when a tick gives none", "m", Bounds::above(0)},
+        p.stride_length);
+      v(ParamInfo{"max_dt", "", "the longest accepted tick", "s", Bounds::above_up_to(0, 1)}, p.max_dt);
+      v(ParamInfo{"min_range", "", "ranges below are out of range, < max_range", "sensor unit",
+                  Bounds::any().or_infinite()},
+        p.min_range);
+      v(ParamInfo{"max_range", "", "ranges above are out of range", "sensor unit", Bounds::any().or_infinite()},
+        p.max_range);
+      v(ParamInfo{"max_feature", "", "features with |x| above are out of range", "feature unit", Bounds::above(0)},
+        p.max_feature);
+    }
   };
 
   explicit Controller(const Params& params)
@@ -257,6 +298,16 @@ class Controller {
     return std::clamp(params_.stride_gain * map_.output(), -limit, limit);
   }
 
+  /// The first state member outside the range its layer keeps it in (for
+  /// a state written through visit_state, e.g. loaded from a file), or
+  /// nullptr.
+  const char* invalid_state() const noexcept {
+    if constexpr (has_invalid_state_v<Cpg>) {
+      if (const char* bad = cpg_.invalid_state()) return bad;
+    }
+    return reflex_.invalid_state();
+  }
+
   Index ticks() const noexcept { return ticks_; }
   Index rejected_samples() const noexcept { return rejected_samples_; }
   Index bad_ticks() const noexcept { return bad_ticks_; }
@@ -266,6 +317,8 @@ class Controller {
   /// Completed phases the detection stage refused (TickStatus::refused_phase).
   Index refused_phases() const noexcept { return refused_phases_; }
 
+  /// Calls visit(name, member, rule) for the whole state, every part's
+  /// members named "part.member" (docs/state-file.md).
   template <class Visitor>
   void visit_state(Visitor& visit) {
     visit_members(*this, visit);
@@ -278,33 +331,24 @@ class Controller {
  private:
   template <class Self, class Visitor>
   static void visit_members(Self& self, Visitor& visit) {
-    self.raw_.visit_state(visit);
-    self.raw_.visit_progress(visit);
-    self.detection_.visit_state(visit);
-    self.map_.visit_state(visit);
-    self.cpg_.visit_state(visit);
-    self.reflex_.visit_state(visit);
-    visit("controller.targets", self.targets_);
-    visit("controller.ticks", self.ticks_);
-    visit("controller.rejected_samples", self.rejected_samples_);
-    visit("controller.bad_ticks", self.bad_ticks_);
-    visit("controller.learning_signals", self.learning_signals_);
-    visit("controller.out_of_range_samples", self.out_of_range_samples_);
+    detail::visit_state_of(self.raw_, "raw", visit);
+    detail::visit_state_of(self.detection_, "detection", visit);
+    detail::visit_state_of(self.map_, "map", visit);
+    detail::visit_state_of(self.cpg_, "cpg", visit);
+    detail::visit_state_of(self.reflex_, "reflex", visit);
+    visit("targets", self.targets_);
+    visit("ticks", self.ticks_, StateRule::count);
+    visit("rejected_samples", self.rejected_samples_, StateRule::count);
+    visit("bad_ticks", self.bad_ticks_, StateRule::count);
+    visit("learning_signals", self.learning_signals_, StateRule::count);
+    visit("out_of_range_samples", self.out_of_range_samples_, StateRule::count);
+    visit("refused_phases", self.refused_phases_, StateRule::count);
   }
 
   static const Params& checked(const Params& p) {
     detail::check_shape(p.shape, "Controller");
-    detail::require(p.stride_gain >= 0.0 && std::isfinite(p.stride_gain), "Controller", "stride_gain (k_bl)",
-                    ">= 0 and finite", p.stride_gain);
-    detail::require(p.max_stride_modulation > 0.0, "Controller", "max_stride_modulation", "> 0 rad (may be infinite)",
-                    p.max_stride_modulation);
-    detail::require(p.stride_length > 0.0 && std::isfinite(p.stride_length), "Controller", "stride_length",
-                    "> 0 m and finite", p.stride_length);
-    // A huge tick would make the CPG run ceil(dt / max_substep) RK4 sub-steps.
-    detail::require(p.max_dt > 0.0 && p.max_dt <= 1.0, "Controller", "max_dt", "in (0, 1] s", p.max_dt);
+    detail::check_own_params(p, "Controller");
     detail::require(p.min_range < p.max_range, "Controller", "min_range", "< max_range", p.min_range);
-    detail::require(p.max_feature > 0.0 && std::isfinite(p.max_feature), "Controller", "max_feature",
-                    "> 0 and finite", p.max_feature);
     // A feature the limits accept must normalise to a finite x, or every
     // phase would reach the detection stage non-finite and none complete.
     const Vector& scale = p.raw.feature_scale;
@@ -318,11 +362,8 @@ class Controller {
                       "large enough that (max_feature + |feature_offset[k]|) / feature_scale[k] is finite",
                       scale(k));
     }
-    detail::require(p.reflex_trigger == ReflexTrigger::distance || p.reflex_trigger == ReflexTrigger::detection ||
-                        p.reflex_trigger == ReflexTrigger::both,
-                    "Controller", "reflex_trigger", "distance, detection or both", static_cast<int>(p.reflex_trigger));
-    detail::require(p.reflex_sensors >= 1 && p.reflex_sensors <= p.shape.sensors, "Controller", "reflex_sensors",
-                    "in [1, n_s]", p.reflex_sensors);
+    detail::require(p.reflex_sensors <= p.shape.sensors, "Controller", "reflex_sensors", "in [1, n_s]",
+                    p.reflex_sensors);
     return p;
   }
 

@@ -10,6 +10,7 @@
 #include "hurdle/detail/finite.hpp"
 #include "hurdle/detail/traits.hpp"
 #include "hurdle/novelty/concept.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/predict/rate_concept.hpp"
 #include "hurdle/types.hpp"
@@ -67,15 +68,35 @@ class DetectionStage {
     typename Predictor::Params predictor{};
     typename Rate::Params rate{};
     typename Gain::Params gain{};
-    /// th of Eq. 3.21, >= 0, normalised range units: |g d| must exceed it.
     /// 0.15 lies above the Gaussian rule's zero crossing (1.18 sigma), so an
     /// error the gain does not punish cannot pass either.
     Scalar threshold = 0.15;
     Polarity polarity = Polarity::both;
-    /// Phase iterations before which no detection is reported (the model
-    /// knows nothing yet), >= 0. The dissertation's experience curve is
-    /// ~0 for n < 30; detections from a blank model are noise.
+    /// The dissertation's experience curve is ~0 for n < 30; detections
+    /// from a blank model are noise.
     Index warmup_iterations = 0;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      const PolicyName predictor_name{Predictor::name};
+      v(ParamInfo{"predictor", "", "the forward model", "", Bounds::any()}, predictor_name);
+      detail::visit_nested(p.predictor, "predictor", v);
+      const PolicyName rate_name{Rate::name};
+      v(ParamInfo{"rate", "", "the learning-rate schedule", "", Bounds::any()}, rate_name);
+      detail::visit_nested(p.rate, "rate", v);
+      const PolicyName gain_name{Gain::name};
+      v(ParamInfo{"gain", "", "the novelty gain rule", "", Bounds::any()}, gain_name);
+      detail::visit_nested(p.gain, "gain", v);
+      v(ParamInfo{"threshold", "th", "|g d| must exceed it to count as a detection (Eq. 3.21)", "normalised range",
+                  Bounds::at_least(0)},
+        p.threshold);
+      v(ParamInfo{"polarity", "", "which errors count: both signs, or only nearer than expected", "",
+                  Bounds::in(0, 1), "both|nearer"},
+        p.polarity);
+      v(ParamInfo{"warmup_iterations", "", "phase iterations before any detection is reported", "",
+                  Bounds::at_least(0)},
+        p.warmup_iterations);
+    }
   };
 
   DetectionStage(const GridShape& shape, const Params& params)
@@ -85,11 +106,7 @@ class DetectionStage {
         rate_(shape, params.rate),
         gain_(shape, params.gain) {
     detail::check_shape(shape, "DetectionStage");
-    detail::require(params.threshold >= 0.0, "DetectionStage", "threshold", ">= 0", params.threshold);
-    detail::require(params.polarity == Polarity::both || params.polarity == Polarity::nearer, "DetectionStage",
-                    "polarity", "both or nearer", static_cast<int>(params.polarity));
-    detail::require(params.warmup_iterations >= 0, "DetectionStage", "warmup_iterations", ">= 0",
-                    params.warmup_iterations);
+    detail::check_own_params(params, "DetectionStage");
     predictions_ = Vector::Zero(shape.cells());
     errors_ = Vector::Zero(shape.cells());
     rates_ = Vector::Zero(shape.cells());
@@ -182,14 +199,14 @@ class DetectionStage {
 
   template <class Self, class Visitor>
   static void visit_members(Self& self, Visitor& visit) {
-    self.predictor_.visit_state(visit);
-    self.rate_.visit_state(visit);
-    self.gain_.visit_state(visit);
-    visit("detection.predictions", self.predictions_);
-    visit("detection.errors", self.errors_);
-    visit("detection.rates", self.rates_);
-    visit("detection.detections", self.detections_);
-    visit("detection.iterations", self.iterations_);
+    detail::visit_state_of(self.predictor_, "predictor", visit);
+    detail::visit_state_of(self.rate_, "rate", visit);
+    detail::visit_state_of(self.gain_, "gain", visit);
+    visit("predictions", self.predictions_);
+    visit("errors", self.errors_);
+    visit("rates", self.rates_, StateRule::non_negative);
+    visit("detections", self.detections_);
+    visit("iterations", self.iterations_, StateRule::count);
   }
 
   GridShape shape_;

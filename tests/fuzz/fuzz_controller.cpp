@@ -19,6 +19,7 @@
 //           ticking without undefined behaviour.
 // Any violated check calls __builtin_trap(), which libFuzzer reports as a crash.
 #include <hurdle/hurdle.hpp>
+#include <hurdle/hurdle.hpp>
 #include <hurdle/io/state_file.hpp>
 
 #include <algorithm>
@@ -105,7 +106,7 @@ class Bytes {
 
 template <class S>
 void require_finite(const S& s, const char* where) {
-  auto visit = [&](const char* name, const auto& member) {
+  auto visit = [&](const char* name, const auto& member, auto&&...) {
     using T = std::decay_t<decltype(member)>;
     if constexpr (hurdle::io::is_eigen_dense<T>::value) {
       if (!member.allFinite()) fail(where, name);

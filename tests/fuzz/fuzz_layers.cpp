@@ -87,7 +87,7 @@ class Bytes {
 struct Snapshot {
   std::vector<double> values;
   template <class T>
-  void operator()(const char*, const T& m) {
+  void operator()(const char*, const T& m, hurdle::StateRule = hurdle::StateRule::finite) {
     if constexpr (std::is_arithmetic_v<T> || std::is_enum_v<T>) {
       values.push_back(static_cast<double>(m));
     } else {
@@ -128,7 +128,7 @@ Snapshot snapshot(const T& obj) {
 /// Prints the members holding a non-finite value (for the report of a failed check).
 struct NonFinite {
   template <class T>
-  void operator()(const char* name, const T& m) {
+  void operator()(const char* name, const T& m, hurdle::StateRule = hurdle::StateRule::finite) {
     if constexpr (std::is_floating_point_v<T>) {
       if (!std::isfinite(m)) std::fprintf(stderr, "  non-finite: %s\n", name);
     } else if constexpr (!std::is_arithmetic_v<T> && !std::is_enum_v<T>) {

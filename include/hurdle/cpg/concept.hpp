@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "hurdle/detail/traits.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -20,6 +21,10 @@ inline constexpr Index kLegCount = 4;
 ///
 /// Associated types
 ///   C::Params                   configuration, default-constructible
+///   C::name                   static constexpr const char*, the policy's name
+///   visit_params(params, v)   describes every field of C::Params once
+///                             (hurdle/params.hpp; a Params without fields
+///                             may derive from hurdle::NoParams)
 /// Valid expressions (c a C, cc a const C, leg in [0, 4), dt > 0 in s,
 ///   q a VectorView of size 8, a Scalar in rad)
 ///   C(params)                   throws ConfigError
@@ -43,7 +48,10 @@ inline constexpr Index kLegCount = 4;
 ///   cc.stride_phase(), cc.in_swing(leg) cannot fail for leg in [0, 4): the
 ///                               caller's index is its contract (HopfCpg
 ///                               reads an Eigen fixed-size vector)
-///   c.visit_state(v)            calls v("name", member) for its state
+///   c.visit_state(v)            calls v("name", member) or v("name", member,
+///                               rule) for its state, its own name
+///                               only (a composition prefixes it; StateRule: what
+///                               a loaded value must satisfy)
 /// Models: HopfCpg.
 
 template <class C, class = void>
@@ -61,7 +69,8 @@ struct is_pattern_generator<
                    decltype(&C::step), decltype(&C::joint_targets)>>
     // noexcept is read off the members' declarations: noexcept(call) would
     // also count the copy of the Eigen::Ref argument, which is not noexcept.
-    : std::bool_constant<detail::is_noexcept_member_v<decltype(&C::step)> &&
+    : std::bool_constant<detail::is_described<C>::value &&
+                         detail::is_noexcept_member_v<decltype(&C::step)> &&
                          detail::is_noexcept_member_v<decltype(&C::joint_targets)> &&
                          std::is_convertible_v<decltype(std::declval<const C&>().stride_phase()), Scalar> &&
                          std::is_convertible_v<decltype(std::declval<const C&>().in_swing(Index{})), bool>> {};

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "hurdle/params.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -20,8 +21,15 @@ namespace hurdle {
 /// (sections 4.1 and 4.2): walk (0.75, 0.75), slow walk (0.8, 0.75) and
 /// trot (0.5, 0.5). Build any other gait with Gait::make(), which validates.
 struct Gait {
-  Scalar duty_factor = 0.75;     ///< β_d, stance share of the stride, in (0, 1)
-  Scalar phase_relation = 0.75;  ///< φ, hind-after-fore lag, fraction of a stride, in [0, 1)
+  Scalar duty_factor = 0.75;
+  Scalar phase_relation = 0.75;
+
+  template <class P, class V, detail::if_params<P, Gait> = 0>
+  friend void visit_params(P& p, V&& v) {
+    v(ParamInfo{"duty_factor", "beta_d", "the stance share of the stride", "", Bounds::between(0, 1)}, p.duty_factor);
+    v(ParamInfo{"phase_relation", "phi", "how far the hind leg lags its fore leg", "stride", Bounds::from_below(0, 1)},
+      p.phase_relation);
+  }
 
   /// Walk: four-beat, one leg in swing at a time (β_d = φ = 0.75).
   static constexpr Gait walk() noexcept { return {0.75, 0.75}; }
@@ -44,9 +52,8 @@ struct Gait {
 
   /// Throws ConfigError("<where>: duty_factor must be in (0, 1) ...") etc.
   void validate(const char* where) const {
-    detail::require(duty_factor > 0 && duty_factor < 1, where, "gait.duty_factor", "in (0, 1)", duty_factor);
-    detail::require(phase_relation >= 0 && phase_relation < 1, where, "gait.phase_relation", "in [0, 1)",
-                    phase_relation);
+    const detail::ParamCheck check(where);
+    detail::visit_nested(*this, "gait", check);
   }
 
   friend constexpr bool operator==(const Gait& a, const Gait& b) noexcept {

@@ -13,6 +13,7 @@
 #include "hurdle/cpg/detail/rk4.hpp"
 #include "hurdle/cpg/gait.hpp"
 #include "hurdle/cpg/hopf_network.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -70,68 +71,88 @@ class HopfCpg {
  public:
   using Vector4 = Eigen::Matrix<Scalar, 4, 1>;
 
-  /// Configuration; every field says its unit and range.
+  static constexpr const char* name = "HopfCpg";
+
+  /// Configuration (visit_params says what each field is).
   struct Params {
-    Scalar period = 1.0;  ///< T, stride period, s, > 0
+    Scalar period = 1.0;
     Gait gait = Gait::walk();
     WalkSequence sequence = WalkSequence::kLateral;
-    Scalar alpha = 5.0;     ///< α, radial convergence rate, 1/s, > 0
-    /// k, coupling strength, 1/s, in [0, α/3). With kPhaseConsistent the
-    /// coupling vanishes on the designed pattern, so a larger k costs little:
-    /// k = 1 re-locks after a walk/trot switch in 2–3 s instead of 5–7 s,
-    /// with the walk's stance share 0.7492 instead of 0.7499.
+    Scalar alpha = 5.0;
+    /// With kPhaseConsistent the coupling vanishes on the designed pattern,
+    /// so a larger k costs little: k = 1 re-locks after a walk/trot switch
+    /// in 2–3 s instead of 5–7 s, with the walk's stance share 0.7492
+    /// instead of 0.7499.
     Scalar coupling = 0.2;
-    Scalar logistic_slope = 50.0;  ///< b, sharpness of the ω switch, 1 (per unit z), in [1, 1000]; 50–100 usual
+    Scalar logistic_slope = 50.0;
     RadiusCompensation radius_compensation = RadiusCompensation::kTangentialCoupling;
     FrequencySwitch frequency_switch = FrequencySwitch::kTimeExact;
     CouplingForm coupling_form = CouplingForm::kPhaseConsistent;
-    Scalar max_substep = 1e-3;              ///< longest RK4 sub-step, s, in [1e-6, T/20]
-    Scalar amplitude_time_constant = 0.05;  ///< τ_a, low-pass of amplitudes and offsets, s, > 0
-    Scalar gait_time_constant = 0.5;        ///< τ_g, low-pass of T, β_d and φ, s, > 0
-    Scalar knee_smoothing = 0.05;           ///< width of the knee's blend near touchdown/lift-off, z units, in [0, 0.5]
-    Index reference_leg = kRightFore;       ///< leg whose stride stride_phase() reports, in [0, 4)
-    Vector4 hip_amplitude = Vector4::Constant(0.3);  ///< A_hip per leg, rad, >= 0
-    Vector4 hip_offset = Vector4::Zero();            ///< O_hip per leg, rad
-    Vector4 knee_amplitude = Vector4::Constant(0.5);  ///< A_knee per leg, rad, >= 0
-    Vector4 knee_offset = Vector4::Zero();            ///< O_knee per leg, rad
-    Vector4 hip_sign = Vector4::Ones();               ///< s_i per leg, +1 or −1, so stance sweeps backwards
+    Scalar max_substep = 1e-3;
+    Scalar amplitude_time_constant = 0.05;
+    Scalar gait_time_constant = 0.5;
+    Scalar knee_smoothing = 0.05;
+    Index reference_leg = kRightFore;
+    Vector4 hip_amplitude = Vector4::Constant(0.3);
+    Vector4 hip_offset = Vector4::Zero();
+    Vector4 knee_amplitude = Vector4::Constant(0.5);
+    Vector4 knee_offset = Vector4::Zero();
+    Vector4 hip_sign = Vector4::Ones();
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      v(ParamInfo{"period", "T", "the stride period", "s", Bounds::above(0)}, p.period);
+      detail::visit_nested(p.gait, "gait", v);
+      v(ParamInfo{"sequence", "", "the order in which the paws touch down", "", Bounds::in(0, 1), "lateral|diagonal"},
+        p.sequence);
+      v(ParamInfo{"alpha", "alpha", "radial convergence rate", "1/s", Bounds::above(0)}, p.alpha);
+      v(ParamInfo{"coupling", "k", "coupling strength, < alpha / 3", "1/s", Bounds::at_least(0)}, p.coupling);
+      v(ParamInfo{"logistic_slope", "b", "sharpness of the frequency switch (50-100 usual)", "", Bounds::in(1, 1000)},
+        p.logistic_slope);
+      v(ParamInfo{"radius_compensation", "", "how the radius inflation of phase locking is removed", "",
+                  Bounds::in(0, 2), "none|shifted_limit|tangential_coupling"},
+        p.radius_compensation);
+      v(ParamInfo{"frequency_switch", "", "how omega moves between stance and swing", "", Bounds::in(0, 1),
+                  "arithmetic|time_exact"},
+        p.frequency_switch);
+      v(ParamInfo{"coupling_form", "", "what the coupling pulls each oscillator toward", "", Bounds::in(0, 1),
+                  "constant_angle|phase_consistent"},
+        p.coupling_form);
+      v(ParamInfo{"max_substep", "", "the longest RK4 sub-step, <= period / 20", "s", Bounds::at_least(1e-6)},
+        p.max_substep);
+      v(ParamInfo{"amplitude_time_constant", "tau_a", "low-pass of amplitudes and offsets", "s", Bounds::above(0)},
+        p.amplitude_time_constant);
+      v(ParamInfo{"gait_time_constant", "tau_g", "low-pass of the period, duty factor and phase relation", "s",
+                  Bounds::above(0)},
+        p.gait_time_constant);
+      v(ParamInfo{"knee_smoothing", "", "width of the knee's blend near touchdown and lift-off", "z",
+                  Bounds::in(0, 0.5)},
+        p.knee_smoothing);
+      v(ParamInfo{"reference_leg", "", "the leg whose stride stride_phase() reports", "", Bounds::from_below(0, 4)},
+        p.reference_leg);
+      v(ParamInfo{"hip_amplitude", "A_hip", "hip-swing amplitude per leg", "rad", Bounds::at_least(0)},
+        p.hip_amplitude);
+      v(ParamInfo{"hip_offset", "O_hip", "hip offset per leg", "rad", Bounds::any()}, p.hip_offset);
+      v(ParamInfo{"knee_amplitude", "A_knee", "knee amplitude per leg", "rad", Bounds::at_least(0)}, p.knee_amplitude);
+      v(ParamInfo{"knee_offset", "O_knee", "knee offset per leg", "rad", Bounds::any()}, p.knee_offset);
+      v(ParamInfo{"hip_sign", "s", "+1 or -1 per leg, so that stance sweeps backwards", "", Bounds::in(-1, 1)},
+        p.hip_sign);
+    }
   };
 
   /// Throws ConfigError naming the parameter and its bound.
   explicit HopfCpg(const Params& params) : p_(params), network_(options(params)) {
-    const char* where = "hurdle::HopfCpg";
-    detail::require(p_.period > 0 && std::isfinite(p_.period), where, "period", "> 0 s and finite", p_.period);
-    p_.gait.validate(where);
-    detail::require(p_.alpha > 0 && std::isfinite(p_.alpha), where, "alpha", "> 0 and finite", p_.alpha);
-    detail::require(p_.coupling >= 0 && p_.coupling * (kLegCount - 1) < p_.alpha, where, "coupling",
-                    "in [0, alpha/3)", p_.coupling);
-    detail::require(p_.logistic_slope >= 1 && p_.logistic_slope <= 1000, where, "logistic_slope", "in [1, 1000]",
-                    p_.logistic_slope);
+    const char* where = name;
+    detail::check_params(p_, where);
+    detail::require(p_.coupling * (kLegCount - 1) < p_.alpha, where, "coupling (k)", "in [0, alpha/3)", p_.coupling);
     // The floor bounds the sub-steps of a tick: ceil(dt / max_substep) <= 10^6 for dt <= 1 s.
-    detail::require(p_.max_substep >= 1e-6 && p_.max_substep <= p_.period / 20, where, "max_substep",
-                    "in [1e-6, period/20] s", p_.max_substep);
+    detail::require(p_.max_substep <= p_.period / 20, where, "max_substep", "in [1e-6, period/20] s", p_.max_substep);
     // Near the limit cycle the radial dynamics decay at rate 2 alpha; explicit
-    // RK4 diverges for a step beyond ~2.8 / (2 alpha) (the fuzzer found
-    // alpha = 1e6: NaN oscillators after one tick). 0.5 keeps a wide margin.
+    // RK4 diverges for a step beyond ~2.8 / (2 alpha). 0.5 keeps a wide margin.
     detail::require(p_.alpha * p_.max_substep <= 0.5, where, "alpha * max_substep", "<= 0.5 (RK4 stability)",
                     p_.alpha * p_.max_substep);
-    detail::require(p_.amplitude_time_constant > 0 && std::isfinite(p_.amplitude_time_constant), where,
-                    "amplitude_time_constant", "> 0 s", p_.amplitude_time_constant);
-    detail::require(p_.gait_time_constant > 0 && std::isfinite(p_.gait_time_constant), where, "gait_time_constant",
-                    "> 0 s", p_.gait_time_constant);
-    detail::require(p_.knee_smoothing >= 0 && p_.knee_smoothing <= 0.5, where, "knee_smoothing", "in [0, 0.5]",
-                    p_.knee_smoothing);
-    detail::require(p_.reference_leg >= 0 && p_.reference_leg < kLegCount, where, "reference_leg", "in [0, 4)",
-                    p_.reference_leg);
     for (Index i = 0; i < kLegCount; ++i) {
-      detail::require(p_.hip_amplitude(i) >= 0 && std::isfinite(p_.hip_amplitude(i)), where, "hip_amplitude[i]",
-                      ">= 0 rad and finite", p_.hip_amplitude(i));
-      detail::require(p_.knee_amplitude(i) >= 0 && std::isfinite(p_.knee_amplitude(i)), where, "knee_amplitude[i]",
-                      ">= 0 rad and finite", p_.knee_amplitude(i));
-      detail::require(std::isfinite(p_.hip_offset(i)), where, "hip_offset[i]", "finite", p_.hip_offset(i));
-      detail::require(std::isfinite(p_.knee_offset(i)), where, "knee_offset[i]", "finite", p_.knee_offset(i));
-      detail::require(p_.hip_sign(i) == 1 || p_.hip_sign(i) == -1, where, "hip_sign[i]", "+1 or -1",
-                      p_.hip_sign(i));
+      detail::require(p_.hip_sign(i) == 1 || p_.hip_sign(i) == -1, where, "hip_sign[i]", "+1 or -1", p_.hip_sign(i));
     }
     Scalar st = 0;
     Scalar sw = 0;
@@ -283,23 +304,23 @@ class HopfCpg {
   /// constructor would accept is refused like a bad parameter.
   const char* invalid_state() const noexcept {
     for (Index i = 0; i < kLegCount; ++i) {
-      if (!(std::abs(x_(i)) <= kMaxLoadedRadius)) return "x (|x| <= 10)";
-      if (!(std::abs(z_(i)) <= kMaxLoadedRadius)) return "z (|z| <= 10)";
-      if (!(hip_amp_(i) >= 0) || !std::isfinite(hip_amp_(i))) return "hip_amplitude (>= 0, finite)";
-      if (!(knee_amp_(i) >= 0) || !std::isfinite(knee_amp_(i))) return "knee_amplitude (>= 0, finite)";
+      if (!(std::abs(x_(i)) <= kMaxLoadedRadius)) return "cpg.x (|x| <= 10)";
+      if (!(std::abs(z_(i)) <= kMaxLoadedRadius)) return "cpg.z (|z| <= 10)";
+      if (!(hip_amp_(i) >= 0) || !std::isfinite(hip_amp_(i))) return "cpg.hip_amplitude (>= 0, finite)";
+      if (!(knee_amp_(i) >= 0) || !std::isfinite(knee_amp_(i))) return "cpg.knee_amplitude (>= 0, finite)";
       if (!(hip_base_(i) >= 0) || !std::isfinite(hip_base_(i))) return "cpg.hip_base (>= 0, finite)";
       if (!(knee_base_(i) >= 0) || !std::isfinite(knee_base_(i))) return "cpg.knee_base (>= 0, finite)";
     }
     Scalar st = 0;
     Scalar sw = 0;
     const auto period_ok = [&](Scalar t) { return t > 0 && std::isfinite(t) && p_.max_substep <= t / 20; };
-    if (!period_ok(period_)) return "period (> 0 s, >= 20 max_substep)";
+    if (!period_ok(period_)) return "cpg.period (> 0 s, >= 20 max_substep)";
     if (!period_ok(period_target_)) return "cpg.period_target (> 0 s, >= 20 max_substep)";
-    if (!(duty_ > 0 && duty_ < 1) || !network_.rates(duty_, period_, st, sw)) return "duty_factor (in (0, 1), rates > 0)";
+    if (!(duty_ > 0 && duty_ < 1) || !network_.rates(duty_, period_, st, sw)) return "cpg.duty_factor (in (0, 1), rates > 0)";
     if (!gait_target_.valid() || !network_.rates(gait_target_.duty_factor, period_target_, st, sw))
       return "cpg.duty_factor_target (in (0, 1), rates > 0)";
-    if (!(phase_relation_ >= 0 && phase_relation_ < 1)) return "phase_relation (in [0, 1))";
-    if (!(time_ >= 0) || !std::isfinite(time_)) return "time (>= 0, finite)";
+    if (!(phase_relation_ >= 0 && phase_relation_ < 1)) return "cpg.phase_relation (in [0, 1))";
+    if (!(time_ >= 0) || !std::isfinite(time_)) return "cpg.time (>= 0, finite)";
     return nullptr;
   }
 
@@ -350,26 +371,26 @@ class HopfCpg {
   static void visit_impl(Self& self, V& v) {
     v("x", self.x_);
     v("z", self.z_);
-    v("time", self.time_);
-    v("period", self.period_);
-    v("duty_factor", self.duty_);
-    v("phase_relation", self.phase_relation_);
-    v("hip_amplitude", self.hip_amp_);
-    v("knee_amplitude", self.knee_amp_);
+    v("time", self.time_, StateRule::non_negative);
+    v("period", self.period_, StateRule::positive);
+    v("duty_factor", self.duty_, StateRule::unit);
+    v("phase_relation", self.phase_relation_, StateRule::unit);
+    v("hip_amplitude", self.hip_amp_, StateRule::non_negative);
+    v("knee_amplitude", self.knee_amp_, StateRule::non_negative);
     v("hip_offset", self.hip_off_);
     v("knee_offset", self.knee_off_);
     // Targets and inputs, so that a saved and reloaded CPG continues exactly
     // as the original would (hurdle/io); the coupling is derived from phi.
-    v("cpg.period_target", self.period_target_);
-    v("cpg.duty_factor_target", self.gait_target_.duty_factor);
-    v("cpg.phase_relation_target", self.gait_target_.phase_relation);
-    v("cpg.hip_base", self.hip_base_);
-    v("cpg.knee_base", self.knee_base_);
-    v("cpg.hip_offset_target", self.hip_offset_target_);
-    v("cpg.knee_offset_target", self.knee_offset_target_);
-    v("cpg.modulation", self.modulation_);
-    v("cpg.hip_boost", self.hip_boost_);
-    v("cpg.knee_boost", self.knee_boost_);
+    v("period_target", self.period_target_, StateRule::positive);
+    v("duty_factor_target", self.gait_target_.duty_factor, StateRule::unit);
+    v("phase_relation_target", self.gait_target_.phase_relation, StateRule::unit);
+    v("hip_base", self.hip_base_, StateRule::non_negative);
+    v("knee_base", self.knee_base_, StateRule::non_negative);
+    v("hip_offset_target", self.hip_offset_target_);
+    v("knee_offset_target", self.knee_offset_target_);
+    v("modulation", self.modulation_);
+    v("hip_boost", self.hip_boost_);
+    v("knee_boost", self.knee_boost_);
   }
 
   /// f(u): 0 for u <= 0, u²/(2w) up to w, then u − w/2, scaled so f(1) = 1.

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "hurdle/cpg/concept.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -61,13 +62,12 @@ class StepOverReflex {
   /// and 200, in its robots' joint units); the defaults here are in rad for
   /// a small quadruped and should be tuned the same way.
   struct Params {
-    Index leg = kRightFore;    ///< stepping leg, in [0, 4); the dissertation's fore right
-    Scalar distance_factor = 1.3;  ///< k, arming distance in stride lengths, > 0
-    Scalar hip_boost = 0.2;   ///< k_rs, extra hip-swing amplitude in the reflex swing, rad, >= 0
-    Scalar knee_boost = 0.4;  ///< k_rk, extra knee amplitude in the reflex swing, rad, >= 0
-    Scalar cooldown = 2.0;    ///< s after the reflex swing during which no trigger is accepted, >= 0
-    /// s the hip boost outlasts the CPG's touchdown that ends the reflex
-    /// swing, >= 0; 0 (the dissertation's) releases it at that touchdown.
+    Index leg = kRightFore;
+    Scalar distance_factor = 1.3;
+    Scalar hip_boost = 0.2;
+    Scalar knee_boost = 0.4;
+    Scalar cooldown = 2.0;
+    /// 0 (the dissertation's) releases the hip boost at the CPG's touchdown.
     /// Why hold it: position servos lag the CPG by tens of ms, so the CPG's
     /// touchdown comes while the paw is still in the air at the far end of
     /// its long swing, and dropping the hip amplitude there pulls the paw
@@ -84,26 +84,35 @@ class StepOverReflex {
     /// beyond k L: the ODE example's lift-offs beyond ~1.45 L gave touches
     /// of the wrong sign (docs/learning.md §10).
     Scalar arming_hysteresis = 0.0;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      v(ParamInfo{"leg", "", "the stepping leg (the dissertation's: right fore)", "", Bounds::from_below(0, 4)},
+        p.leg);
+      v(ParamInfo{"distance_factor", "k", "arming distance in stride lengths, k L (1.3)", "", Bounds::above(0)},
+        p.distance_factor);
+      v(ParamInfo{"hip_boost", "k_rs", "extra hip-swing amplitude in the reflex swing", "rad", Bounds::at_least(0)},
+        p.hip_boost);
+      v(ParamInfo{"knee_boost", "k_rk", "extra knee amplitude in the reflex swing", "rad", Bounds::at_least(0)},
+        p.knee_boost);
+      v(ParamInfo{"cooldown", "", "time after the reflex swing during which no trigger is accepted", "s",
+                  Bounds::at_least(0)},
+        p.cooldown);
+      v(ParamInfo{"hip_hold", "", "time the hip boost outlasts the touchdown that ends the reflex swing", "s",
+                  Bounds::at_least(0)},
+        p.hip_hold);
+      v(ParamInfo{"arming_hysteresis", "h",
+                  "the arming bound's largest shift towards the last lift-off, (k + c) L with |c| <= h", "stride lengths",
+                  Bounds::from_below(0, 0.5)},
+        p.arming_hysteresis);
+    }
   };
 
   enum class State { kIdle, kArmed, kActive };
 
   /// Throws ConfigError naming the parameter and its bound.
   explicit StepOverReflex(const Params& params) : p_(params) {
-    const char* where = "hurdle::StepOverReflex";
-    detail::require(p_.leg >= 0 && p_.leg < kLegCount, where, "leg", "in [0, 4)", p_.leg);
-    detail::require(p_.distance_factor > 0 && std::isfinite(p_.distance_factor), where, "distance_factor",
-                    "> 0 and finite", p_.distance_factor);
-    detail::require(p_.hip_boost >= 0 && std::isfinite(p_.hip_boost), where, "hip_boost", ">= 0 rad and finite",
-                    p_.hip_boost);
-    detail::require(p_.knee_boost >= 0 && std::isfinite(p_.knee_boost), where, "knee_boost", ">= 0 rad and finite",
-                    p_.knee_boost);
-    detail::require(p_.cooldown >= 0 && std::isfinite(p_.cooldown), where, "cooldown", ">= 0 s and finite",
-                    p_.cooldown);
-    detail::require(p_.hip_hold >= 0 && std::isfinite(p_.hip_hold), where, "hip_hold", ">= 0 s and finite",
-                    p_.hip_hold);
-    detail::require(p_.arming_hysteresis >= 0 && p_.arming_hysteresis < 0.5, where, "arming_hysteresis",
-                    "in [0, 0.5) stride lengths", p_.arming_hysteresis);
+    detail::check_params(p_, "hurdle::StepOverReflex");
   }
 
   /// Advances the reflex by one tick of dt (s) and returns the boost for this tick.
@@ -191,26 +200,25 @@ class StepOverReflex {
   /// hold left, last swing flag, activation count), e.g. for hurdle/io/state_file.hpp.
   template <class V>
   void visit_state(V&& v) {
-    v("reflex.state", state_);
-    v("reflex.cooldown_left", cooldown_left_);
-    v("reflex.hold_left", hold_left_);
-    v("reflex.was_in_swing", was_in_swing_);
-    v("reflex.fired", fired_);
-    v("reflex.arming_shift", arming_shift_);
-    v("reflex.armed_by_distance", armed_by_distance_);
+    visit_impl(*this, v);
   }
   template <class V>
   void visit_state(V&& v) const {
-    v("reflex.state", state_);
-    v("reflex.cooldown_left", cooldown_left_);
-    v("reflex.hold_left", hold_left_);
-    v("reflex.was_in_swing", was_in_swing_);
-    v("reflex.fired", fired_);
-    v("reflex.arming_shift", arming_shift_);
-    v("reflex.armed_by_distance", armed_by_distance_);
+    visit_impl(*this, v);
   }
 
  private:
+  template <class Self, class V>
+  static void visit_impl(Self& self, V& v) {
+    v("state", self.state_);
+    v("cooldown_left", self.cooldown_left_, StateRule::non_negative);
+    v("hold_left", self.hold_left_, StateRule::non_negative);
+    v("was_in_swing", self.was_in_swing_);
+    v("fired", self.fired_, StateRule::count);
+    v("arming_shift", self.arming_shift_);
+    v("armed_by_distance", self.armed_by_distance_);
+  }
+
   bool arm() noexcept {
     if (state_ != State::kIdle || cooldown_left_ > 0) return false;
     state_ = State::kArmed;

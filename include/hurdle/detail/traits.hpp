@@ -3,6 +3,7 @@
 /// Detection-idiom helpers for the C++17 policy traits.
 #pragma once
 
+#include <string>
 #include <type_traits>
 
 #include "hurdle/types.hpp"
@@ -13,8 +14,32 @@ namespace hurdle::detail {
 /// exposes its learned state through visit_state().
 struct NullStateVisitor {
   template <class T>
-  void operator()(const char*, T&) const noexcept {}
+  void operator()(const char*, T&, StateRule = StateRule::finite) const noexcept {}
 };
+
+/// A state visitor that names every member "prefix.name": how a composition
+/// gives its parts' members one naming scheme ("detection.predictor.weights").
+template <class V>
+class PrefixedState {
+ public:
+  PrefixedState(V& inner, const char* prefix) : inner_(inner), prefix_(prefix) {}
+  template <class T>
+  void operator()(const char* name, T& member, StateRule rule = StateRule::finite) {
+    const std::string full = prefix_ + "." + name;
+    inner_(full.c_str(), member, rule);
+  }
+
+ private:
+  V& inner_;
+  std::string prefix_;
+};
+
+/// part.visit_state(v) with the part's members named "prefix.member".
+template <class Part, class V>
+void visit_state_of(Part& part, const char* prefix, V& v) {
+  PrefixedState<V> prefixed(v, prefix);
+  part.visit_state(prefixed);
+}
 
 template <class T>
 using remove_cvref_t = std::remove_cv_t<std::remove_reference_t<T>>;

@@ -65,7 +65,10 @@ namespace io {
 ///                    i64 (8 bytes) or bool (1 byte, 0 or 1)
 ///        end    4  u32 CRC-32 (IEEE 802.3, reflected) of every byte before it
 inline constexpr std::array<char, 8> kStateMagic = {'H', 'U', 'R', 'D', 'L', 'E', 'S', 'T'};
-inline constexpr std::uint32_t kStateFormatVersion = 1;
+inline constexpr std::uint32_t kStateFormatVersion = 2;
+/// What changed in each version, for the refusal of an older file.
+inline constexpr const char* kStateFormatHistory =
+    "version 2 names every member by its place in the controller (\"detection.predictor.weights\")";
 inline constexpr std::size_t kStateHeaderSize = 60;
 /// Files larger than this are refused before anything is read into memory.
 inline constexpr std::uint64_t kMaxStateFileSize = std::uint64_t{1} << 32;
@@ -150,7 +153,7 @@ class StateWriter {
   explicit StateWriter(std::string& out) : out_(out) {}
 
   template <class T>
-  void operator()(const char* name, const T& member) {
+  void operator()(const char* name, const T& member, StateRule = StateRule::finite) {
     using Plain = std::remove_cv_t<T>;
     const std::size_t n = std::strlen(name);
     out_.push_back(static_cast<char>(n & 0xFFu));
@@ -181,30 +184,21 @@ class StateWriter {
   std::uint32_t count_ = 0;
 };
 
-/// True if `name` ends with `suffix`.
-inline bool ends_with(const char* name, const char* suffix) noexcept {
-  const std::size_t n = std::strlen(name);
-  const std::size_t k = std::strlen(suffix);
-  return n >= k && std::strcmp(name + n - k, suffix) == 0;
-}
-
 /// Visitor that reads the records into a controller's members, checking
 /// every name, type, size and value; stops at the first problem.
 ///
 /// Value rules, beyond the checksum (which catches accidental damage): every
-/// real is finite; the iteration counts kept as reals (members named
-/// *.calibrated, *.updates, *.iterations) are whole numbers in [0, 2^53];
-/// every integer is >= 0, except the raw layer's bin and completed phase,
-/// which are in [-1, n_p). So
-/// even a file edited and re-sealed on purpose cannot make a later tick
-/// convert an absurd count or index.
+/// real is finite, and every value obeys the StateRule its owner visits it
+/// with (a count is a whole number in [0, 2^53], a phase index in [-1, n_p),
+/// a confidence in [0, 1], ...). So even a file edited and re-sealed on
+/// purpose cannot make a later tick convert an absurd count or index.
 class StateReader {
  public:
   StateReader(const unsigned char* data, std::size_t size, Index phases = 0)
       : p_(data), end_(data + size), phases_(phases) {}
 
   template <class T>
-  void operator()(const char* name, T& member) {
+  void operator()(const char* name, T& member, StateRule rule = StateRule::finite) {
     if (!result_.ok()) return;
     using Plain = std::remove_cv_t<T>;
     ++index_;
@@ -227,14 +221,14 @@ class StateReader {
       }
       for (Index c = 0; c < member.cols(); ++c)
         for (Index r = 0; r < member.rows(); ++r)
-          if (!read_element(name, member.coeffRef(r, c))) return;
+          if (!read_element(name, member.coeffRef(r, c), rule)) return;
     } else {
       if (!read_kind(name, member_type_of<Plain>(), rows, cols)) return;
       if (rows != 1 || cols != 1) {
         return fail(StateStatus::layout_mismatch, std::string("member \"") + name + "\" is " + std::to_string(rows) +
                                                       " x " + std::to_string(cols) + ", expected a scalar");
       }
-      read_element(name, member);
+      read_element(name, member, rule);
     }
   }
 
@@ -289,7 +283,7 @@ class StateReader {
   }
 
   template <class T>
-  bool read_element(const char* name, T& v) {
+  bool read_element(const char* name, T& v, StateRule rule) {
     if constexpr (std::is_same_v<T, bool>) {
       if (!take(1, "a value")) return false;
       const unsigned b = *p_++;
@@ -308,10 +302,9 @@ class StateReader {
           fail(StateStatus::invalid_value, std::string("member \"") + name + "\" holds a non-finite value");
           return false;
         }
-        if ((ends_with(name, ".calibrated") || ends_with(name, ".updates") || ends_with(name, ".iterations")) &&
-            !(d >= 0.0 && d <= 9007199254740992.0 && d == std::floor(d))) {
-          fail(StateStatus::invalid_value,
-               std::string("member \"") + name + "\" holds a count that is not a whole number in [0, 2^53]");
+        if (const char* bound = outside(rule, d)) {
+          fail(StateStatus::invalid_value, std::string("member \"") + name + "\" holds " + std::to_string(d) +
+                                               ", not " + bound);
           return false;
         }
         v = static_cast<T>(d);
@@ -321,17 +314,37 @@ class StateReader {
         v = static_cast<T>(static_cast<std::underlying_type_t<T>>(static_cast<long long>(bits)));
       } else {
         const auto value = static_cast<long long>(bits);
-        const bool phase_index = ends_with(name, "raw.bin") || ends_with(name, "raw.completed_phase");
-        const bool ok = phase_index ? (value >= -1 && value < static_cast<long long>(phases_)) : value >= 0;
+        const bool ok = rule == StateRule::phase_or_none ? value >= -1 && value < static_cast<long long>(phases_)
+                                                         : outside(rule, static_cast<double>(value)) == nullptr;
         if (!ok) {
-          fail(StateStatus::invalid_value, std::string("member \"") + name + "\" holds " + std::to_string(value) +
-                                               (phase_index ? ", not a phase in [-1, n_p)" : ", below 0"));
+          fail(StateStatus::invalid_value,
+               std::string("member \"") + name + "\" holds " + std::to_string(value) + ", not " +
+                   (rule == StateRule::phase_or_none ? "a phase in [-1, n_p)" : outside(rule, static_cast<double>(value))));
           return false;
         }
         v = static_cast<T>(value);
       }
     }
     return true;
+  }
+
+  /// What v misses of the rule, or nullptr.
+  static const char* outside(StateRule rule, double v) noexcept {
+    switch (rule) {
+      case StateRule::non_negative:
+        return v >= 0 ? nullptr : ">= 0";
+      case StateRule::positive:
+        return v > 0 ? nullptr : "> 0";
+      case StateRule::unit:
+        return v >= 0 && v <= 1 ? nullptr : "in [0, 1]";
+      case StateRule::count:
+        return v >= 0 && v <= 9007199254740992.0 && v == std::floor(v) ? nullptr : "a whole number in [0, 2^53]";
+      case StateRule::phase_or_none:
+        return "an integer phase";
+      case StateRule::finite:
+        break;
+    }
+    return nullptr;
   }
 
   const unsigned char* p_;

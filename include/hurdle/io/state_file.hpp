@@ -22,7 +22,6 @@
 #include <type_traits>
 #include <utility>
 
-#include "hurdle/controller.hpp"
 #include "hurdle/io/fingerprint.hpp"
 #include "hurdle/io/format.hpp"
 #include "hurdle/types.hpp"
@@ -31,62 +30,17 @@ namespace hurdle {
 
 namespace io {
 
-/// Range rules for loaded members, as the constructors and update calls
-/// keep them: counts >= 0, confidences and mean errors in [0, 1], gains
-/// > 0. Records the first member that breaks one (name and bound).
-struct RangeCheck {
-  std::string bad;
-  template <class T>
-  void operator()(const char* name, const T& m) {
-    if (!bad.empty()) return;
-    const std::string n(name);
-    const auto ends = [&](const char* s) {
-      const std::size_t k = std::strlen(s);
-      return n.size() >= k && n.compare(n.size() - k, k, s) == 0;
-    };
-    const bool count = ends(".iterations") || ends(".updates") || ends(".calibrated") || ends("ticks") ||
-                       ends("samples") || ends("signals") || ends("phases") || ends("records") || ends(".eta");
-    const bool unit = n == "rate.confidence" || n == "rate.mean_error";
-    const bool positive = n == "gain.gains";
-    if (!count && !unit && !positive) return;
-    const auto check = [&](double v) {
-      if (count && !(v >= 0)) bad = n + " (>= 0)";
-      if (unit && !(v >= 0 && v <= 1)) bad = n + " (in [0, 1])";
-      if (positive && !(v > 0)) bad = n + " (> 0)";
-    };
-    if constexpr (is_eigen_dense<T>::value) {
-      for (Index i = 0; i < m.size() && bad.empty(); ++i) check(static_cast<double>(m.data()[i]));
-    } else if constexpr (std::is_arithmetic_v<T>) {
-      check(static_cast<double>(m));
-    }
-  }
-};
-
 template <class T, class = void>
 struct has_invalid_state : std::false_type {};
 template <class T>
 struct has_invalid_state<T, std::void_t<decltype(std::declval<const T&>().invalid_state())>> : std::true_type {};
 
-/// The first loaded member out of range, "" if none (RangeCheck, then the
-/// CPG's and the reflex's own invalid_state()).
-template <class Ctl>
-std::string out_of_range_member(Ctl& scratch) {
-  RangeCheck rc;
-  scratch.visit_state(rc);
-  if (!rc.bad.empty()) return rc.bad;
-  if constexpr (has_invalid_state<typename Ctl::Cpg>::value) {
-    if (const char* bad = scratch.cpg().invalid_state()) return bad;
-  }
-  if (const char* bad = scratch.reflex().invalid_state()) return bad;
-  return {};
-}
-
 }  // namespace io
 
 /// The state file of a controller, as bytes (see io::kStateMagic for the
 /// layout). Deterministic: equal states give equal bytes.
-template <class P, class R, class G, class M, class C>
-std::string state_bytes(const Controller<P, R, G, M, C>& controller) {
+template <class Ctl>
+std::string state_bytes(const Ctl& controller) {
   std::string out;
   out.append(io::kStateMagic.data(), io::kStateMagic.size());
   io::put_u32(out, io::kStateFormatVersion);
@@ -95,7 +49,7 @@ std::string state_bytes(const Controller<P, R, G, M, C>& controller) {
   io::put_u64(out, static_cast<std::uint64_t>(shape.sensors));
   io::put_u64(out, static_cast<std::uint64_t>(shape.phases));
   io::put_u64(out, static_cast<std::uint64_t>(shape.features));
-  io::put_u64(out, io::fingerprint<P, R, G, M, C>(controller.params()));
+  io::put_u64(out, io::fingerprint(controller.params()));
   const std::size_t count_at = out.size();
   io::put_u32(out, 0);
   io::put_u64(out, 0);
@@ -111,14 +65,18 @@ std::string state_bytes(const Controller<P, R, G, M, C>& controller) {
 /// Writes the controller's whole learned state (every visit_state member of
 /// every policy, the raw layer's phase in progress, the CPG's oscillators
 /// and filters, the reflex and the counters) to `out`.
-template <class P, class R, class G, class M, class C>
-StateResult save_state(const Controller<P, R, G, M, C>& controller, std::ostream& out) {
+template <class Ctl>
+StateResult save_state(const Ctl& controller, std::ostream& out) {
   const std::string bytes = state_bytes(controller);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   out.flush();
   if (!out) return {StateStatus::io_error, "save_state: the stream failed while writing"};
   return {};
 }
+
+/// A controller, for these functions, is anything with shape(), params()
+/// (whose visit_params describes every parameter), visit_state(visitor)
+/// and, optionally, invalid_state(): hurdle::Controller for any policies.
 
 /// Loads a state written by save_state / state_bytes. Everything is checked
 /// first, into a copy of the controller: the magic, the format version, the
@@ -132,8 +90,8 @@ StateResult save_state(const Controller<P, R, G, M, C>& controller, std::ostream
 /// to 32 bits); it is not a signature. A file edited on purpose and re-sealed
 /// loads if it obeys the value rules, and the sizes of learned values (a
 /// weight of 1e300, say) are not bounded, so load state only from files you trust.
-template <class P, class R, class G, class M, class C>
-StateResult load_state_bytes(Controller<P, R, G, M, C>& controller, const std::string& bytes) {
+template <class Ctl>
+StateResult load_state_bytes(Ctl& controller, const std::string& bytes) {
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::size_t size = bytes.size();
   if (size < io::kStateHeaderSize + 4) {
@@ -150,9 +108,10 @@ StateResult load_state_bytes(Controller<P, R, G, M, C>& controller, const std::s
   }
   const std::uint32_t version = io::get_u32_at(data + 8);
   if (version != io::kStateFormatVersion) {
-    return {StateStatus::unsupported_version, "load_state: format version " + std::to_string(version) +
-                                                  ", this build reads version " +
-                                                  std::to_string(io::kStateFormatVersion)};
+    return {StateStatus::unsupported_version,
+            "load_state: format version " + std::to_string(version) + ", this build reads version " +
+                std::to_string(io::kStateFormatVersion) + " only (" + io::kStateFormatHistory +
+                "); the state must be learned again"};
   }
   const std::uint64_t payload = io::get_u64_at(data + 52);
   if (payload > io::kMaxStateFileSize) {
@@ -186,14 +145,14 @@ StateResult load_state_bytes(Controller<P, R, G, M, C>& controller, const std::s
                                              ", the controller has " +
                                              io::shape_string(shape.sensors, shape.phases, shape.features)};
   }
-  if (io::get_u64_at(data + 40) != io::fingerprint<P, R, G, M, C>(controller.params())) {
+  if (io::get_u64_at(data + 40) != io::fingerprint(controller.params())) {
     return {StateStatus::parameter_mismatch,
             "load_state: parameter fingerprint mismatch: the file was saved by a controller with other "
             "parameters or policies"};
   }
   const std::uint32_t count = io::get_u32_at(data + 48);
 
-  Controller<P, R, G, M, C> scratch = controller;
+  Ctl scratch = controller;
   io::StateReader reader(data + io::kStateHeaderSize, static_cast<std::size_t>(payload), shape.phases);
   scratch.visit_state(reader);
   if (!reader.result().ok()) {
@@ -211,8 +170,10 @@ StateResult load_state_bytes(Controller<P, R, G, M, C>& controller, const std::s
   }
   // A checksum proves the bytes are the writer's, not that the values are
   // ones a constructor would accept (a re-sealed file with duty factor 0).
-  if (const std::string bad = io::out_of_range_member(scratch); !bad.empty()) {
-    return {StateStatus::invalid_value, "load_state: " + bad + " out of range"};
+  if constexpr (io::has_invalid_state<Ctl>::value) {
+    if (const char* bad = scratch.invalid_state()) {
+      return {StateStatus::invalid_value, std::string("load_state: ") + bad + " out of range"};
+    }
   }
   controller = std::move(scratch);
   return {};
@@ -224,8 +185,8 @@ StateResult load_state_bytes(Controller<P, R, G, M, C>& controller, const std::s
 /// foreign stream is refused after at most kStateHeaderSize + 1 bytes
 /// past what this controller's state takes, and nothing larger than that
 /// state is ever allocated.
-template <class P, class R, class G, class M, class C>
-StateResult load_state(Controller<P, R, G, M, C>& controller, std::istream& in) {
+template <class Ctl>
+StateResult load_state(Ctl& controller, std::istream& in) {
   std::string bytes(io::kStateHeaderSize, '\0');
   in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (in.bad()) return {StateStatus::io_error, "load_state: the stream failed while reading"};
@@ -265,8 +226,8 @@ StateResult load_state(Controller<P, R, G, M, C>& controller, std::istream& in) 
 /// O_EXCL, a unique name, mode 0600, so no existing file or symlink is
 /// followed or overwritten), written, fsync'ed, renamed over `path`, and
 /// the directory is fsync'ed so the rename itself is durable.
-template <class P, class R, class G, class M, class C>
-StateResult save_state_file(const Controller<P, R, G, M, C>& controller, const std::string& path) {
+template <class Ctl>
+StateResult save_state_file(const Ctl& controller, const std::string& path) {
   const std::string bytes = state_bytes(controller);
 #if defined(__unix__) || defined(__APPLE__)
   std::string tmp = path + ".tmp.XXXXXX";
@@ -321,8 +282,8 @@ StateResult save_state_file(const Controller<P, R, G, M, C>& controller, const s
 }
 
 /// Loads from the file at `path` (see load_state_bytes).
-template <class P, class R, class G, class M, class C>
-StateResult load_state_file(Controller<P, R, G, M, C>& controller, const std::string& path) {
+template <class Ctl>
+StateResult load_state_file(Ctl& controller, const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return {StateStatus::io_error, "load_state_file: cannot open " + path};
   StateResult r = load_state(controller, in);

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "hurdle/detail/traits.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -18,6 +19,10 @@ namespace hurdle {
 ///
 /// Associated types
 ///   M::Params                 configuration, default-constructible
+///   M::name                   static constexpr const char*, the policy's name
+///   visit_params(params, v)   describes every field of M::Params once
+///                             (hurdle/params.hpp; a Params without fields
+///                             may derive from hurdle::NoParams)
 /// Valid expressions (m an M, cm a const M, j in [0, n_p), o the phase's
 ///   n_s novelty magnitudes |o_ij| as a ConstVectorView, dt > 0 in s)
 ///   M(shape, params)          allocates everything; throws ConfigError
@@ -36,7 +41,10 @@ namespace hurdle {
 ///   cm.output()               noexcept -> Scalar, bl
 ///   cm.weights(), cm.activation(), cm.memory()
 ///                             -> const Vector&, per cell (flat cell index)
-///   m.visit_state(v)          calls v("name", member) for every learned member
+///   m.visit_state(v)          calls v("name", member) or v("name", member,
+///                             rule) for every learned member, its own name
+///                             only (a composition prefixes it; StateRule: what
+///                             a loaded value must satisfy)
 /// Models: StmMap.
 template <class M, class = void>
 struct is_learning_map : std::false_type {};
@@ -52,7 +60,8 @@ struct is_learning_map<
                    decltype(std::declval<const M&>().memory()),
                    decltype(std::declval<M&>().visit_state(std::declval<detail::NullStateVisitor&>())),
                    decltype(&M::set_novelty), decltype(&M::integrate), decltype(&M::learn)>>
-    : std::bool_constant<detail::is_noexcept_member_v<decltype(&M::set_novelty)> &&
+    : std::bool_constant<detail::is_described<M>::value &&
+                         detail::is_noexcept_member_v<decltype(&M::set_novelty)> &&
                          detail::is_noexcept_member_v<decltype(&M::integrate)> &&
                          detail::is_noexcept_member_v<decltype(&M::learn)> &&
                          std::is_convertible_v<decltype(std::declval<M&>().learn(int{})), bool> &&

@@ -10,6 +10,7 @@
 
 #include "hurdle/detail/finite.hpp"
 #include "hurdle/learn/concept.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -47,37 +48,70 @@ namespace hurdle {
 /// and learn never allocate and never throw.
 class StmMap {
  public:
+  static constexpr const char* name = "StmMap";
+
+  /// The dissertation gives no values for tau_act, tau_bl, alpha_stm, c or
+  /// the cool-down; the defaults are ours (docs/equations.md): tau_act of
+  /// two 25 ms phases, so the activation follows its held input well within
+  /// a stride; tau_bl of 0.2 s, smoothing bl over a few phases so the CPG
+  /// amplitude does not step; c = 0.1 and alpha_stm = 5, a few encounters to
+  /// learn (the dissertation's robot needed about 5); a 1 s cool-down, about
+  /// one stride.
   struct Params {
-    Scalar tau_act = 0.05;         ///< tau_act of (3.24), s, finite > 0
-    Scalar tau_bl = 0.2;           ///< tau_bl of (3.30), s, finite > 0
-    Scalar stm_time_scale = 1.0;   ///< T_s, multiplies tau_stm of (3.26), s, finite > 0
-    Scalar stm_tau_rise = 1.0;     ///< r, tau_stm / T_s while x_act >> x_stm, finite > 0
-    Scalar stm_tau_decay = 3.0;    ///< D, tau_stm / T_s while x_act << x_stm, finite >= stm_tau_rise
-    Scalar stm_steepness = 100.0;  ///< k, the 100 of d in (3.26), 1 / (unit of o), finite > 0
-    /// alpha_stm of (3.28), dimensionless, finite > 0. STM values of an
-    /// approach are small (~0.05), and after the first signal each phase's
-    /// weights are already unit-norm, so a correction changes w by about
-    /// delta x_stm alpha_stm relative to |w|: 5 makes the second and later
-    /// signals count (tests/test_controller.cpp's closed loop learns every
-    /// start distance in <= 4 signals with 5; with 0.5 some take > 20).
+    Scalar tau_act = 0.05;
+    Scalar tau_bl = 0.2;
+    Scalar stm_time_scale = 1.0;
+    Scalar stm_tau_rise = 1.0;
+    Scalar stm_tau_decay = 3.0;
+    Scalar stm_steepness = 100.0;
+    /// STM values of an approach are small (~0.05), and after the first
+    /// signal each phase's weights are already unit-norm, so a correction
+    /// changes w by about delta x_stm alpha_stm relative to |w|: 5 makes the
+    /// second and later signals count (tests/test_controller.cpp's closed
+    /// loop learns every start distance in <= 4 signals with 5; with 0.5
+    /// some take > 20).
     Scalar alpha_stm = 5.0;
-    Scalar c = 0.1;                ///< c of (3.28), starts learning from w = 0, finite > 0
-    /// After a signal each phase's weight vector w_j is rescaled so that its
-    /// norm lies in [min_weight_norm, max_weight_norm] (an all-zero w_j stays
-    /// zero). Both 1 is the dissertation's ||w_j|| = 1: a signal can only
+    Scalar c = 0.1;
+    /// Both norms 1 is the dissertation's ||w_j|| = 1: a signal can only
     /// re-orient w_j, so |s_j| <= ||x_stm_j|| however often a pattern fails.
     /// A larger max lets repeated same-sign signals on a pattern also grow
     /// its response (each by about a factor 1 + alpha_stm x_stm), up to the
-    /// cap; the floor keeps the first signal's one-shot effect. Finite,
-    /// 0 < min_weight_norm <= max_weight_norm.
+    /// cap; the floor keeps the first signal's one-shot effect.
     Scalar min_weight_norm = 1.0;
-    Scalar max_weight_norm = 1.0;  ///< see min_weight_norm
-    Scalar cooldown = 1.0;         ///< s after an accepted signal during which others are ignored, finite >= 0
-    /// Activations and memories whose magnitude falls below this are set to
-    /// exactly 0 (unit of o, finite >= 0; 0 keeps every tail). At the default
-    /// a memory of 1 comes to rest after 46 s of decay (tau_stm = 3 s while
-    /// the memory is large, tending to 2 s as it nears the activation 0).
+    Scalar max_weight_norm = 1.0;
+    Scalar cooldown = 1.0;
+    /// At the default a memory of 1 comes to rest after 46 s of decay
+    /// (tau_stm = 3 s while the memory is large, tending to 2 s as it nears
+    /// the activation 0).
     Scalar memory_floor = 1e-9;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      v(ParamInfo{"tau_act", "tau_act", "time constant of the activation cells (3.24)", "s", Bounds::above(0)},
+        p.tau_act);
+      v(ParamInfo{"tau_bl", "tau_bl", "time constant of the output bl (3.30)", "s", Bounds::above(0)}, p.tau_bl);
+      v(ParamInfo{"stm_time_scale", "T_s", "multiplies tau_stm of (3.26)", "s", Bounds::above(0)}, p.stm_time_scale);
+      v(ParamInfo{"stm_tau_rise", "r", "tau_stm / T_s while x_act >> x_stm (3.26: 1)", "", Bounds::above(0)},
+        p.stm_tau_rise);
+      v(ParamInfo{"stm_tau_decay", "D", "tau_stm / T_s while x_act << x_stm (3.26: 3), >= stm_tau_rise", "",
+                  Bounds::above(0)},
+        p.stm_tau_decay);
+      v(ParamInfo{"stm_steepness", "k", "the 100 of d = 100 (x_act - x_stm) in (3.26)", "1 / unit of o",
+                  Bounds::above(0)},
+        p.stm_steepness);
+      v(ParamInfo{"alpha_stm", "alpha_stm", "the rate of a weight update (3.28)", "", Bounds::above(0)}, p.alpha_stm);
+      v(ParamInfo{"c", "c", "starts learning from w = 0 (3.28)", "", Bounds::above(0)}, p.c);
+      v(ParamInfo{"min_weight_norm", "", "each phase's weights are rescaled to a norm >= this after a signal", "",
+                  Bounds::above(0)},
+        p.min_weight_norm);
+      v(ParamInfo{"max_weight_norm", "", "and <= this, >= min_weight_norm", "", Bounds::above(0)}, p.max_weight_norm);
+      v(ParamInfo{"cooldown", "", "time after an accepted signal during which others are ignored", "s",
+                  Bounds::at_least(0)},
+        p.cooldown);
+      v(ParamInfo{"memory_floor", "", "activations and memories below it become 0 (0 keeps every tail)", "unit of o",
+                  Bounds::at_least(0)},
+        p.memory_floor);
+    }
   };
 
   /// @throws ConfigError naming the parameter and its bound.
@@ -201,11 +235,11 @@ class StmMap {
   template <class Self, class Visitor>
   static void visit_state_impl(Self& self, Visitor& v) {
     v("weights", self.w_);
-    v("activation", self.act_);
-    v("memory", self.stm_);
-    v("held_novelty", self.held_);
+    v("activation", self.act_, StateRule::non_negative);
+    v("memory", self.stm_, StateRule::non_negative);
+    v("held_novelty", self.held_, StateRule::non_negative);
     v("bl", self.bl_);
-    v("cooldown_left", self.cooldown_left_);
+    v("cooldown_left", self.cooldown_left_, StateRule::non_negative);
   }
 
   /// |d| beyond which the logistic of (3.26) is 0 or 1 in double: e^{-40} = 4e-18.
@@ -367,26 +401,11 @@ class StmMap {
 
   // Runs before any member is sized, so a bad configuration throws first.
   static const GridShape& checked(const GridShape& shape, const Params& p) {
-    constexpr const char* where = "StmMap";
-    detail::check_shape(shape, where);
-    const auto positive = [](Scalar value, const char* name) {
-      detail::require(value > 0 && std::isfinite(value), "StmMap", name, "finite and > 0", value);
-    };
-    positive(p.tau_act, "tau_act");
-    positive(p.tau_bl, "tau_bl");
-    positive(p.stm_time_scale, "stm_time_scale");
-    positive(p.stm_tau_rise, "stm_tau_rise");
-    detail::require(p.stm_tau_decay >= p.stm_tau_rise && std::isfinite(p.stm_tau_decay), where, "stm_tau_decay",
-                    "finite and >= stm_tau_rise", p.stm_tau_decay);
-    positive(p.stm_steepness, "stm_steepness");
-    positive(p.alpha_stm, "alpha_stm");
-    positive(p.c, "c");
-    positive(p.min_weight_norm, "min_weight_norm");
-    detail::require(p.max_weight_norm >= p.min_weight_norm && std::isfinite(p.max_weight_norm), where,
-                    "max_weight_norm", "finite and >= min_weight_norm", p.max_weight_norm);
-    detail::require(p.cooldown >= 0 && std::isfinite(p.cooldown), where, "cooldown", "finite and >= 0", p.cooldown);
-    detail::require(p.memory_floor >= 0 && std::isfinite(p.memory_floor), where, "memory_floor", "finite and >= 0",
-                    p.memory_floor);
+    detail::check_shape(shape, name);
+    detail::check_params(p, name);
+    detail::require(p.stm_tau_decay >= p.stm_tau_rise, name, "stm_tau_decay (D)", ">= stm_tau_rise", p.stm_tau_decay);
+    detail::require(p.max_weight_norm >= p.min_weight_norm, name, "max_weight_norm", ">= min_weight_norm",
+                    p.max_weight_norm);
     return shape;
   }
 

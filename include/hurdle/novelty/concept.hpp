@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "hurdle/detail/traits.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -18,6 +19,10 @@ namespace hurdle {
 ///
 /// Associated types
 ///   G::Params                 configuration, default-constructible
+///   G::name                   static constexpr const char*, the policy's name
+///   visit_params(params, v)   describes every field of G::Params once
+///                             (hurdle/params.hpp; a Params without fields
+///                             may derive from hurdle::NoParams)
 /// Valid expressions (g a G, cg a const G, j in [0, n_p), d the phase's
 ///   n_s errors and beta the phase's n_s confidences, as ConstVectorViews)
 ///   G(shape, params)          allocates everything; throws ConfigError
@@ -26,7 +31,10 @@ namespace hurdle {
 ///                             and beta on every call (bad_phase, bad_size),
 ///                             changing nothing on a refusal
 ///   cg.gains()                -> const Vector&, g per cell (flat cell index)
-///   g.visit_state(v)          calls v("name", member) for every learned member
+///   g.visit_state(v)          calls v("name", member) or v("name", member,
+///                             rule) for every learned member, its own name
+///                             only (a composition prefixes it; StateRule: what
+///                             a loaded value must satisfy)
 /// The thresholded output (Eq. 3.21) is the detection stage's job: it uses
 /// the gains from before this update.
 /// Models: GaussianGain, ConfidenceGain.
@@ -42,7 +50,8 @@ struct is_gain_rule<
                    decltype(std::declval<const G&>().gains()),
                    decltype(std::declval<G&>().visit_state(std::declval<detail::NullStateVisitor&>())),
                    decltype(&G::update)>>
-    : std::bool_constant<detail::is_noexcept_member_v<decltype(&G::update)> &&
+    : std::bool_constant<detail::is_described<G>::value &&
+                         detail::is_noexcept_member_v<decltype(&G::update)> &&
                          std::is_same_v<detail::remove_cvref_t<decltype(std::declval<const G&>().gains())>, Vector>> {
 };
 

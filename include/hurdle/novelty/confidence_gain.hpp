@@ -18,13 +18,21 @@ namespace hurdle {
 /// beta = 0 and every gain decays to min_gain. Models hurdle::GainRule.
 class ConfidenceGain {
  public:
+  static constexpr const char* name = "ConfidenceGain";
+
   struct Params {
     GainBounds bounds;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      detail::visit_nested(p.bounds, "bounds", v);
+    }
   };
 
   ConfidenceGain(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
-    detail::check_shape(shape, "ConfidenceGain");
-    detail::check_gain_bounds(params.bounds, "ConfidenceGain");
+    detail::check_shape(shape, name);
+    detail::check_params(params, name);
+    detail::check_gain_bounds(params.bounds, name);
     gains_ = Vector::Constant(shape.cells(), params.bounds.initial_gain);
   }
 
@@ -44,11 +52,11 @@ class ConfidenceGain {
 
   template <class Visitor>
   void visit_state(Visitor& visit) {
-    visit("gain.gains", gains_);
+    visit("gains", gains_, StateRule::positive);
   }
   template <class Visitor>
   void visit_state(Visitor& visit) const {
-    visit("gain.gains", gains_);
+    visit("gains", gains_, StateRule::positive);
   }
 
  private:

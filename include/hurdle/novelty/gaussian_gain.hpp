@@ -20,18 +20,26 @@ namespace hurdle {
 /// the burst of errors after a gait change. Models hurdle::GainRule.
 class GaussianGain {
  public:
+  static constexpr const char* name = "GaussianGain";
+
   struct Params {
     GainBounds bounds;
-    Scalar mean = 0.0;   ///< mu of Eq. 3.23, normalised range units
-    Scalar sigma = 0.1;  ///< sigma of Eq. 3.23, > 0, normalised range units
+    Scalar mean = 0.0;
+    Scalar sigma = 0.1;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      detail::visit_nested(p.bounds, "bounds", v);
+      v(ParamInfo{"mean", "mu", "the error the Gaussian favours (Eq. 3.23)", "normalised range", Bounds::any()},
+        p.mean);
+      v(ParamInfo{"sigma", "sigma", "the Gaussian's width (Eq. 3.23)", "normalised range", Bounds::above(0)}, p.sigma);
+    }
   };
 
   GaussianGain(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
-    detail::check_shape(shape, "GaussianGain");
-    detail::check_gain_bounds(params.bounds, "GaussianGain");
-    detail::require(params.sigma > 0.0 && std::isfinite(params.sigma), "GaussianGain", "sigma", "> 0 and finite",
-                    params.sigma);
-    detail::require(std::isfinite(params.mean), "GaussianGain", "mean", "finite", params.mean);
+    detail::check_shape(shape, name);
+    detail::check_params(params, name);
+    detail::check_gain_bounds(params.bounds, name);
     gains_ = Vector::Constant(shape.cells(), params.bounds.initial_gain);
   }
 
@@ -65,11 +73,11 @@ class GaussianGain {
 
   template <class Visitor>
   void visit_state(Visitor& visit) {
-    visit("gain.gains", gains_);
+    visit("gains", gains_, StateRule::positive);
   }
   template <class Visitor>
   void visit_state(Visitor& visit) const {
-    visit("gain.gains", gains_);
+    visit("gains", gains_, StateRule::positive);
   }
 
  private:

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "hurdle/detail/traits.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -17,6 +18,10 @@ namespace hurdle {
 ///
 /// Associated types
 ///   P::Params              configuration, default-constructible
+///   P::name                   static constexpr const char*, the policy's name
+///   visit_params(params, v)   describes every field of P::Params once
+///                             (hurdle/params.hpp; a Params without fields
+///                             may derive from hurdle::NoParams)
 /// Valid expressions (p a P, cp a const P, j an Index in [0, n_p),
 ///   u a ConstVectorView of size n_f + 1 holding [1, x_j], d, mu
 ///   ConstVectorViews of size n_s, h a VectorView of size n_s)
@@ -39,7 +44,10 @@ namespace hurdle {
 ///                           j outside [0, n_p) gives 0, a rate that steps nothing
 ///   cp.weights()            -> const Matrix&, (n_f + 1) x (n_s n_p), column
 ///                           GridShape::cell(i, j) holds w_ij
-///   p.visit_state(v)        calls v("name", member) for every learned member
+///   p.visit_state(v)        calls v("name", member) or v("name", member,
+///                           rule) for every learned member, its own name
+///                           only (a composition prefixes it; StateRule: what
+///                           a loaded value must satisfy)
 /// Call order per completed phase: observe, predict, (rate schedule), learn.
 /// Models: Lms, Nlms, Newton, Rls.
 template <class P, class = void>
@@ -58,7 +66,8 @@ struct is_predictor<
                    decltype(std::declval<const P&>().weights()),
                    decltype(std::declval<P&>().visit_state(std::declval<detail::NullStateVisitor&>())),
                    decltype(&P::observe), decltype(&P::predict), decltype(&P::learn)>>
-    : std::bool_constant<
+    : std::bool_constant<detail::is_described<P>::value &&
+                         
           detail::is_noexcept_member_v<decltype(&P::observe)> && detail::is_noexcept_member_v<decltype(&P::predict)> &&
           detail::is_noexcept_member_v<decltype(&P::learn)> &&
           std::is_convertible_v<decltype(std::declval<const P&>().max_rate(Index{})), Scalar> &&

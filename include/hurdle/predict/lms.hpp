@@ -9,6 +9,7 @@
 
 #include "hurdle/predict/detail/power_iteration.hpp"
 #include "hurdle/predict/detail/affine_grid.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -27,30 +28,35 @@ namespace hurdle {
 /// calibration ones; see `Params::rate_divisor`.
 class Lms {
  public:
+  static constexpr const char* name = "Lms";
+
   struct Params {
-    /// kappa in eta = 1 / (kappa lambda_max), >= 1e-6. 100 is Eq. 5.1, 1000 the
-    /// "slow" variant of Eq. 5.2; kappa < 1 breaks the bound of Eq. 3.11.
-    /// The default, 1.25, is not the dissertation's: with kappa = 100 a step
-    /// removes at most ~1 % of an error, so the model can neither absorb a
-    /// spike (Fig. 5.5) nor readapt within 12 strides (Fig. 5.12), both of
-    /// which the dissertation shows; kappa = 1.25 reproduces that behaviour
-    /// (measured in tests/test_detection.cpp) and stays inside Eq. 3.11.
+    /// The default, 1.25, is not Eq. 5.1's 100: with 100 a step removes at
+    /// most ~1 % of an error, so the model can neither absorb a spike
+    /// (Fig. 5.5) nor readapt within 12 strides (Fig. 5.12), both of which
+    /// the dissertation shows; 1.25 reproduces that behaviour
+    /// (tests/test_detection.cpp) and stays inside Eq. 3.11 (docs/equations.md).
     Scalar rate_divisor = 1.25;
-    /// Inputs per phase whose correlation matrix sets eta_j, >= 1 (Eq. 5.1: 10).
     Index calibration_samples = 10;
-    /// If > 0, eta_j = fixed_rate for every phase and no calibration is done.
     Scalar fixed_rate = 0.0;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      // Below 1e-6, eta = 1 / (kappa lambda_max) can overflow; kappa < 1 breaks Eq. 3.11.
+      v(ParamInfo{"rate_divisor", "kappa", "eta_j = 1 / (kappa lambda_max(R_j)); 100 is Eq. 5.1, 1000 Eq. 5.2", "",
+                  Bounds::at_least(1e-6)},
+        p.rate_divisor);
+      v(ParamInfo{"calibration_samples", "", "inputs per phase whose correlation matrix sets eta_j (Eq. 5.1: 10)", "",
+                  Bounds::at_least(1)},
+        p.calibration_samples);
+      v(ParamInfo{"fixed_rate", "", "if > 0, eta_j of every phase, without calibration", "", Bounds::at_least(0)},
+        p.fixed_rate);
+    }
   };
 
   Lms(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
-    detail::check_shape(shape, "Lms");
-    // Below 1e-6 eta = 1 / (kappa lambda_max) can overflow (the fuzzer found
-    // kappa = 5e-324 giving eta = inf); a rate 10^6 times Eq. 3.11's is no use.
-    detail::require(params.rate_divisor >= 1e-6 && std::isfinite(params.rate_divisor), "Lms", "rate_divisor",
-                    ">= 1e-6 and finite", params.rate_divisor);
-    detail::require(params.calibration_samples >= 1, "Lms", "calibration_samples", ">= 1", params.calibration_samples);
-    detail::require(params.fixed_rate >= 0.0 && std::isfinite(params.fixed_rate), "Lms", "fixed_rate",
-                    ">= 0 and finite", params.fixed_rate);
+    detail::check_shape(shape, name);
+    detail::check_params(params, name);
     const Index n = shape.inputs();
     weights_ = Matrix::Zero(n, shape.cells());
     bound_ = detail::WeightBound(shape.phases);
@@ -133,10 +139,10 @@ class Lms {
  private:
   template <class Self, class Visitor>
   static void visit_members(Self& self, Visitor& visit) {
-    visit("lms.weights", self.weights_);
-    visit("lms.correlation", self.correlation_);
-    visit("lms.calibrated", self.calibrated_);
-    visit("lms.eta", self.eta_);
+    visit("weights", self.weights_);
+    visit("correlation", self.correlation_);
+    visit("calibrated", self.calibrated_, StateRule::count);
+    visit("eta", self.eta_, StateRule::non_negative);
   }
 
   GridShape shape_;

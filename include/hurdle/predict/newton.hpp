@@ -8,6 +8,7 @@
 #include "hurdle/detail/finite.hpp"
 #include "hurdle/predict/detail/symmetric.hpp"
 #include "hurdle/predict/detail/affine_grid.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -29,31 +30,37 @@ namespace hurdle {
 /// eta = `max_rate` (1 in the dissertation). Models hurdle::Predictor.
 class Newton {
  public:
+  static constexpr const char* name = "Newton";
+
   struct Params {
-    /// lambda in [1e-6, 1] (detail::kMinForgetting): weight of the previous Hessian; the memory is about
-    /// 1 / (1 - lambda) strides, 1 = no forgetting. For inputs that repeat
-    /// every stride a full step (mu = 1) removes the fraction 1 - lambda of
-    /// an error, so 0.5 lets the rate schedule readapt within ~12 strides.
+    /// For inputs that repeat every stride a full step (mu = 1) removes the
+    /// fraction 1 - lambda of an error, so 0.5 lets the rate schedule
+    /// readapt within ~12 strides.
     Scalar forgetting = 0.5;
-    /// P_j at start, p0 I (H_j = I / p0), in (0, 1e12] (detail::kMaxInverseScale).
     Scalar initial_inverse = 1e3;
-    /// delta in [0, 1e12]: floor that H_j is kept near under forgetting (cycling
-    /// rank-1 term, detail::regulariser_size); bounds P_j by about 1/delta.
+    /// Bounds P_j by about 1 / delta (detail::regulariser_size).
     Scalar regularization = 1e-3;
-    /// eta, the largest rate, > 0 (the dissertation: 1).
     Scalar max_rate = 1.0;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      v(ParamInfo{"forgetting", "lambda",
+                  "weight of the previous Hessian: a memory of about 1 / (1 - lambda) strides, 1 = none forgotten", "",
+                  Bounds::in(detail::kMinForgetting, 1)},
+        p.forgetting);
+      v(ParamInfo{"initial_inverse", "p0", "P_j at start, p0 I (H_j = I / p0)", "",
+                  Bounds::above_up_to(0, detail::kMaxInverseScale)},
+        p.initial_inverse);
+      v(ParamInfo{"regularization", "delta", "the floor H_j is kept near under forgetting, delta I", "",
+                  Bounds::in(0, detail::kMaxInverseScale)},
+        p.regularization);
+      v(ParamInfo{"max_rate", "eta", "the largest rate (the dissertation: 1)", "", Bounds::above(0)}, p.max_rate);
+    }
   };
 
   Newton(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
-    detail::check_shape(shape, "Newton");
-    detail::require(params.forgetting >= detail::kMinForgetting && params.forgetting <= 1.0, "Newton", "forgetting",
-                    "in [1e-6, 1]", params.forgetting);
-    detail::require(params.initial_inverse > 0.0 && params.initial_inverse <= detail::kMaxInverseScale, "Newton",
-                    "initial_inverse", "in (0, 1e12] (finite)", params.initial_inverse);
-    detail::require(params.regularization >= 0.0 && params.regularization <= detail::kMaxInverseScale, "Newton",
-                    "regularization", "in [0, 1e12] (finite)", params.regularization);
-    detail::require(params.max_rate > 0.0 && std::isfinite(params.max_rate), "Newton", "max_rate",
-                    "> 0 and finite", params.max_rate);
+    detail::check_shape(shape, name);
+    detail::check_params(params, name);
     const Index n = shape.inputs();
     weights_ = Matrix::Zero(n, shape.cells());
     bound_ = detail::WeightBound(shape.phases);
@@ -155,9 +162,9 @@ class Newton {
  private:
   template <class Self, class Visitor>
   static void visit_members(Self& self, Visitor& visit) {
-    visit("newton.weights", self.weights_);
-    visit("newton.inverse_hessians", self.inverse_hessians_);
-    visit("newton.updates", self.updates_);
+    visit("weights", self.weights_);
+    visit("inverse_hessians", self.inverse_hessians_);
+    visit("updates", self.updates_, StateRule::count);
   }
 
   GridShape shape_;

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "hurdle/predict/detail/affine_grid.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -22,18 +23,24 @@ namespace hurdle {
 /// Models hurdle::Predictor.
 class Nlms {
  public:
+  static constexpr const char* name = "Nlms";
+
   struct Params {
-    /// eta, the largest fraction of an error removed per step, in (0, 2).
     Scalar step = 0.5;
-    /// epsilon, keeps the step finite for u ~ 0, > 0 (units of ||u||^2).
     Scalar epsilon = 1e-6;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      v(ParamInfo{"step", "eta", "the largest fraction of an error one step removes", "", Bounds::between(0, 2)},
+        p.step);
+      v(ParamInfo{"epsilon", "", "keeps the step finite for u ~ 0, in units of ||u||^2", "", Bounds::above(0)},
+        p.epsilon);
+    }
   };
 
   Nlms(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
-    detail::check_shape(shape, "Nlms");
-    detail::require(params.step > 0.0 && params.step < 2.0, "Nlms", "step", "in (0, 2)", params.step);
-    detail::require(params.epsilon > 0.0 && std::isfinite(params.epsilon), "Nlms", "epsilon", "> 0 and finite",
-                    params.epsilon);
+    detail::check_shape(shape, name);
+    detail::check_params(params, name);
     weights_ = Matrix::Zero(shape.inputs(), shape.cells());
     bound_ = detail::WeightBound(shape.phases);
     step_ = Vector::Zero(shape.sensors);
@@ -79,11 +86,11 @@ class Nlms {
   template <class Visitor>
   void visit_state(Visitor& visit) {
     bound_.invalidate();  // a visitor may load new weights
-    visit("nlms.weights", weights_);
+    visit("weights", weights_);
   }
   template <class Visitor>
   void visit_state(Visitor& visit) const {
-    visit("nlms.weights", weights_);
+    visit("weights", weights_);
   }
 
  private:

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "hurdle/detail/finite.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/predict/rate_concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -29,16 +30,21 @@ inline Scalar experience(Scalar n) noexcept {
 /// mu = scale * eta for every cell, every iteration. Models hurdle::RateSchedule.
 class ConstantRate {
  public:
+  static constexpr const char* name = "ConstantRate";
+
   struct Params {
-    /// Multiple of the predictor's largest rate eta, > 0 (Newton's mu = 0.5
-    /// of the dissertation's Fig. 5.9 is scale 0.5 with eta = 1).
     Scalar scale = 1.0;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      v(ParamInfo{"scale", "", "mu / eta (Newton's mu = 0.5 of Fig. 5.9 is 0.5 with eta = 1)", "", Bounds::above(0)},
+        p.scale);
+    }
   };
 
   ConstantRate(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
-    detail::check_shape(shape, "ConstantRate");
-    detail::require(params.scale > 0.0 && std::isfinite(params.scale), "ConstantRate", "scale", "> 0 and finite",
-                    params.scale);
+    detail::check_shape(shape, name);
+    detail::check_params(params, name);
     confidence_ = Vector::Zero(shape.cells());
   }
 
@@ -77,28 +83,35 @@ class ConstantRate {
 /// that would absorb it. Models hurdle::RateSchedule.
 class ConfidenceRate {
  public:
+  static constexpr const char* name = "ConfidenceRate";
+
   struct Params {
-    /// Weight of the performance term, in [0, 1]. The dissertation gives no
-    /// value; 0.8 puts the steady confidence at 0.93 for a 1 % error and
-    /// 0.57 for a 10 % one (beta* = alpha2 / (1 - alpha1 (1 - e)^2)).
+    /// The dissertation gives no value; 0.8 puts the steady confidence at
+    /// 0.93 for a 1 % error and 0.57 for a 10 % one (beta* = alpha2 / (1 -
+    /// alpha1 (1 - e)^2)).
     Scalar alpha1 = 0.8;
-    Scalar alpha2 = 0.2;  ///< weight of experience, in [0, 1]; alpha1 + alpha2 = 1
-    /// N, iterations averaged into e (Eq. 3.19), >= 1. The dissertation gives
-    /// no value; 5 lets e see a gait change within a few strides (readapting
-    /// in 10 strides on tests/test_detection.cpp's signal, 12 with N = 10)
-    /// while one obstacle spike moves e by only 1/5 of its size.
+    Scalar alpha2 = 0.2;
+    /// The dissertation gives no value; 5 lets e see a gait change within a
+    /// few strides (readapting in 10 strides on tests/test_detection.cpp's
+    /// signal, 12 with N = 10) while one obstacle spike moves e by only 1/5
+    /// of its size.
     Index window = 5;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      v(ParamInfo{"alpha1", "alpha_1", "weight of the performance term of Eq. 3.18; alpha1 + alpha2 = 1", "",
+                  Bounds::in(0, 1)},
+        p.alpha1);
+      v(ParamInfo{"alpha2", "alpha_2", "weight of the experience term of Eq. 3.18", "", Bounds::in(0, 1)}, p.alpha2);
+      v(ParamInfo{"window", "N", "iterations averaged into e (Eq. 3.19)", "", Bounds::at_least(1)}, p.window);
+    }
   };
 
   ConfidenceRate(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
-    detail::check_shape(shape, "ConfidenceRate");
-    detail::require(params.alpha1 >= 0.0 && params.alpha1 <= 1.0, "ConfidenceRate", "alpha1", "in [0, 1]",
-                    params.alpha1);
-    detail::require(params.alpha2 >= 0.0 && params.alpha2 <= 1.0, "ConfidenceRate", "alpha2", "in [0, 1]",
-                    params.alpha2);
+    detail::check_shape(shape, name);
+    detail::check_params(params, name);
     detail::require(std::abs(params.alpha1 + params.alpha2 - 1.0) <= 1e-12, "ConfidenceRate", "alpha1 + alpha2",
                     "1", params.alpha1 + params.alpha2);
-    detail::require(params.window >= 1, "ConfidenceRate", "window", ">= 1", params.window);
     confidence_ = Vector::Zero(shape.cells());
     recent_errors_ = Matrix::Zero(shape.cells(), params.window);
     mean_error_ = Vector::Zero(shape.cells());
@@ -175,10 +188,10 @@ class ConfidenceRate {
 
   template <class Self, class Visitor>
   static void visit_members(Self& self, Visitor& visit) {
-    visit("rate.confidence", self.confidence_);
-    visit("rate.recent_errors", self.recent_errors_);
-    visit("rate.mean_error", self.mean_error_);
-    visit("rate.iterations", self.iterations_);
+    visit("confidence", self.confidence_, StateRule::unit);
+    visit("recent_errors", self.recent_errors_, StateRule::non_negative);
+    visit("mean_error", self.mean_error_, StateRule::unit);
+    visit("iterations", self.iterations_, StateRule::count);
   }
 
   GridShape shape_;

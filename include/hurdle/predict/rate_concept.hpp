@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "hurdle/detail/traits.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -17,6 +18,10 @@ namespace hurdle {
 ///
 /// Associated types
 ///   S::Params                 configuration, default-constructible
+///   S::name                   static constexpr const char*, the policy's name
+///   visit_params(params, v)   describes every field of S::Params once
+///                             (hurdle/params.hpp; a Params without fields
+///                             may derive from hurdle::NoParams)
 /// Valid expressions (s an S, cs a const S, j in [0, n_p), d a
 ///   ConstVectorView of the phase's n_s errors, eta a Scalar > 0, mu a
 ///   VectorView of size n_s)
@@ -28,7 +33,10 @@ namespace hurdle {
 ///                             bad_value), changing nothing on a refusal
 ///   cs.confidence()           -> const Vector&, beta per cell (flat cell
 ///                             index), in [0, 1]; 0 for schedules without one
-///   s.visit_state(v)          calls v("name", member) for every learned member
+///   s.visit_state(v)          calls v("name", member) or v("name", member,
+///                             rule) for every learned member, its own name
+///                             only (a composition prefixes it; StateRule: what
+///                             a loaded value must satisfy)
 /// Models: ConstantRate, ConfidenceRate.
 template <class S, class = void>
 struct is_rate_schedule : std::false_type {};
@@ -42,7 +50,8 @@ struct is_rate_schedule<
                    decltype(std::declval<const S&>().confidence()),
                    decltype(std::declval<S&>().visit_state(std::declval<detail::NullStateVisitor&>())),
                    decltype(&S::update)>>
-    : std::bool_constant<detail::is_noexcept_member_v<decltype(&S::update)> &&
+    : std::bool_constant<detail::is_described<S>::value &&
+                         detail::is_noexcept_member_v<decltype(&S::update)> &&
                          std::is_same_v<detail::remove_cvref_t<decltype(std::declval<const S&>().confidence())>,
                                         Vector>> {};
 

@@ -9,6 +9,7 @@
 #include "hurdle/detail/finite.hpp"
 #include "hurdle/predict/detail/symmetric.hpp"
 #include "hurdle/predict/detail/affine_grid.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/types.hpp"
 
@@ -26,21 +27,29 @@ namespace hurdle {
 /// Models hurdle::Predictor.
 class Rls {
  public:
+  static constexpr const char* name = "Rls";
+
   struct Params {
-    /// Forgetting factor used when the schedule asks for the full rate, in [1e-6, 1].
     Scalar min_forgetting = 0.8;
-    Scalar initial_inverse = 1e3;  ///< P_j at start, p0 I, in (0, 1e12], as in Newton::Params
-    Scalar regularization = 1e-3;  ///< delta in [0, 1e12], as in Newton::Params
+    Scalar initial_inverse = 1e3;
+    Scalar regularization = 1e-3;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      v(ParamInfo{"min_forgetting", "", "the forgetting factor when the schedule asks for the full rate", "",
+                  Bounds::in(detail::kMinForgetting, 1)},
+        p.min_forgetting);
+      v(ParamInfo{"initial_inverse", "p0", "P_j at start, p0 I", "", Bounds::above_up_to(0, detail::kMaxInverseScale)},
+        p.initial_inverse);
+      v(ParamInfo{"regularization", "delta", "the floor H_j is kept near under forgetting, delta I", "",
+                  Bounds::in(0, detail::kMaxInverseScale)},
+        p.regularization);
+    }
   };
 
   Rls(const GridShape& shape, const Params& params) : shape_(shape), params_(params) {
-    detail::check_shape(shape, "Rls");
-    detail::require(params.min_forgetting >= detail::kMinForgetting && params.min_forgetting <= 1.0, "Rls",
-                    "min_forgetting", "in [1e-6, 1]", params.min_forgetting);
-    detail::require(params.initial_inverse > 0.0 && params.initial_inverse <= detail::kMaxInverseScale, "Rls",
-                    "initial_inverse", "in (0, 1e12] (finite)", params.initial_inverse);
-    detail::require(params.regularization >= 0.0 && params.regularization <= detail::kMaxInverseScale, "Rls",
-                    "regularization", "in [0, 1e12] (finite)", params.regularization);
+    detail::check_shape(shape, name);
+    detail::check_params(params, name);
     const Index n = shape.inputs();
     weights_ = Matrix::Zero(n, shape.cells());
     bound_ = detail::WeightBound(shape.phases);
@@ -114,10 +123,10 @@ class Rls {
  private:
   template <class Self, class Visitor>
   static void visit_members(Self& self, Visitor& visit) {
-    visit("rls.weights", self.weights_);
-    visit("rls.inverse_hessians", self.inverse_hessians_);
-    visit("rls.updates", self.updates_);
-    visit("rls.forgetting", self.forgetting_);
+    visit("weights", self.weights_);
+    visit("inverse_hessians", self.inverse_hessians_);
+    visit("updates", self.updates_, StateRule::count);
+    visit("forgetting", self.forgetting_, StateRule::unit);
   }
 
   GridShape shape_;

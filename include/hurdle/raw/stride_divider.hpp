@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "hurdle/detail/finite.hpp"
+#include "hurdle/params.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -57,18 +58,33 @@ class StrideDivider {
     configured_max,  ///< a fixed maximum per sensor (e.g. the sensor's datasheet range)
   };
 
+  /// The vectors' sizes depend on the shape (range_max: 0 or n_s, the
+  /// features' 0 or n_f); the constructor checks them.
   struct Params {
     RangeScaling range_scaling = RangeScaling::running_max;
-    /// configured_max: the n_s maxima, each > 0, in the sensor's unit.
-    /// running_max: optional initial maxima (n_s values, each > 0); empty
-    /// starts every sensor at range_floor.
     Vector range_max;
-    /// running_max: lower bound of the running maximum, > 0, sensor unit.
     Scalar range_floor = 1e-9;
-    /// n_f offsets in the feature's unit, or empty (= 0).
     Vector feature_offset;
-    /// n_f scales in the feature's unit, each > 0, or empty (= 1).
     Vector feature_scale;
+
+    template <class P, class V, detail::if_params<P, Params> = 0>
+    friend void visit_params(P& p, V&& v) {
+      v(ParamInfo{"range_scaling", "", "how ranges are scaled to [0, 1]", "", Bounds::in(0, 1),
+                  "running_max|configured_max"},
+        p.range_scaling);
+      v(ParamInfo{"range_max", "", "configured_max: the n_s maxima; running_max: optional initial maxima",
+                  "sensor unit", Bounds::above(0)},
+        p.range_max);
+      v(ParamInfo{"range_floor", "", "running_max: the lower bound of the running maximum", "sensor unit",
+                  Bounds::above(0)},
+        p.range_floor);
+      v(ParamInfo{"feature_offset", "", "n_f offsets, x_norm = (x - offset) / scale, or empty (0)", "feature unit",
+                  Bounds::any()},
+        p.feature_offset);
+      v(ParamInfo{"feature_scale", "", "n_f scales, or empty (1); normal, so 1 / scale is finite", "feature unit",
+                  Bounds::at_least(std::numeric_limits<Scalar>::min())},
+        p.feature_scale);
+    }
   };
 
   /// @throws ConfigError naming the parameter: bad shape, range_max of the
@@ -87,6 +103,9 @@ class StrideDivider {
         ranges_(Vector::Zero(shape_.sensors)),
         inputs_(Vector::Zero(shape_.inputs())) {
     constexpr const char* where = "StrideDivider";
+    detail::require(params.range_scaling == RangeScaling::running_max ||
+                        params.range_scaling == RangeScaling::configured_max,
+                    where, "range_scaling", "running_max or configured_max", static_cast<int>(params.range_scaling));
     detail::require(params.range_floor > 0 && std::isfinite(params.range_floor), where, "range_floor",
                     "finite and > 0", params.range_floor);
     const bool configured = params.range_scaling == RangeScaling::configured_max;
@@ -219,8 +238,10 @@ class StrideDivider {
   Index current_bin() const noexcept { return bin_; }
   const GridShape& shape() const noexcept { return shape_; }
 
-  /// Calls v("name", member) for the state worth keeping across restarts:
-  /// the running maxima and the counters.
+  /// Calls v("name", member, rule) for the whole state: the running maxima,
+  /// the counters, the phase in progress and the last record, so that a
+  /// controller saved and reloaded mid-stride (hurdle/io) bins the next
+  /// ticks exactly as the original would.
   template <class Visitor>
   void visit_state(Visitor&& v) {
     visit_state_impl(*this, v);
@@ -228,17 +249,6 @@ class StrideDivider {
   template <class Visitor>
   void visit_state(Visitor&& v) const {
     visit_state_impl(*this, v);
-  }
-  /// Calls v("name", member) for the phase in progress and the last record,
-  /// so that a controller saved and reloaded mid-stride (hurdle/io) bins the
-  /// next ticks exactly as the original would.
-  template <class Visitor>
-  void visit_progress(Visitor&& v) {
-    visit_progress_impl(*this, v);
-  }
-  template <class Visitor>
-  void visit_progress(Visitor&& v) const {
-    visit_progress_impl(*this, v);
   }
 
  private:
@@ -251,24 +261,20 @@ class StrideDivider {
 
   template <class Self, class Visitor>
   static void visit_state_impl(Self& self, Visitor& v) {
-    v("range_max", self.range_max_);
-    v("emitted_records", self.emitted_records_);
-    v("rejected_samples", self.rejected_samples_);
-    v("discarded_phases", self.discarded_phases_);
-  }
-
-  template <class Self, class Visitor>
-  static void visit_progress_impl(Self& self, Visitor& v) {
-    v("raw.bin", self.bin_);
-    v("raw.ticks", self.ticks_);
-    v("raw.bin_whole", self.bin_whole_);
-    v("raw.last_phase", self.last_phase_);
-    v("raw.feature_sum", self.feature_sum_);
-    v("raw.range_sum", self.range_sum_);
-    v("raw.features", self.features_);
-    v("raw.ranges", self.ranges_);
-    v("raw.inputs", self.inputs_);
-    v("raw.completed_phase", self.completed_phase_);
+    v("range_max", self.range_max_, StateRule::positive);
+    v("emitted_records", self.emitted_records_, StateRule::count);
+    v("rejected_samples", self.rejected_samples_, StateRule::count);
+    v("discarded_phases", self.discarded_phases_, StateRule::count);
+    v("bin", self.bin_, StateRule::phase_or_none);
+    v("ticks", self.ticks_, StateRule::count);
+    v("bin_whole", self.bin_whole_);
+    v("last_phase", self.last_phase_, StateRule::unit);
+    v("feature_sum", self.feature_sum_);
+    v("range_sum", self.range_sum_, StateRule::non_negative);
+    v("features", self.features_);
+    v("ranges", self.ranges_, StateRule::unit);
+    v("inputs", self.inputs_);
+    v("completed_phase", self.completed_phase_, StateRule::phase_or_none);
   }
 
   bool is_normal_advance(Index bin, Scalar phase) const noexcept {
