@@ -129,9 +129,9 @@ void tick_split(benchmark::State& state, GridShape shape) {
 /// integration over all cells, the raw layer's binning of one sample.
 void part_cpg_step(benchmark::State& state) {
   hurdle::HopfCpg cpg(hurdle::HopfCpg::Params{});
-  for (Index t = 0; t < kWarmupTicks; ++t) cpg.step(kDt);
+  for (Index t = 0; t < kWarmupTicks; ++t) (void)cpg.step(kDt);
   for (auto _ : state) {
-    cpg.step(kDt);
+    (void)cpg.step(kDt);
     benchmark::DoNotOptimize(cpg.x().data());
   }
 }

@@ -125,22 +125,26 @@ class DetectionStage {
   [[nodiscard]] DetectionStatus update(Index j, ConstVectorView u, ConstVectorView y) noexcept {
     if (!detail::valid_phase(shape_, j)) return DetectionStatus::bad_phase;
     if (u.size() != shape_.inputs() || y.size() != shape_.sensors) return DetectionStatus::bad_size;
-    if (!detail::all_finite(u) || !detail::all_finite(y)) return DetectionStatus::rejected_sample;
+    if (!detail::all_finite(u)) return DetectionStatus::rejected_sample;
     const Index ns = shape_.sensors;
     const Index first = j * ns;
 
     using detail::status_of;
     if (status_of([&] { return predictor_.predict(j, u, h_); }) != Status::ok) return DetectionStatus::refused;
     d_ = y - h_;  // Eq. 3.2
-    if (!detail::all_finite(d_)) return DetectionStatus::refused;
+    // A non-finite y makes d non-finite, so y is looked at only then.
+    if (!detail::all_finite(d_))
+      return detail::all_finite(y) ? DetectionStatus::refused : DetectionStatus::rejected_sample;
     if (status_of([&] { return predictor_.observe(j, u); }) != Status::ok) return DetectionStatus::refused;
     const Scalar eta = predictor_.max_rate(j);
     if (status_of([&] { return rate_.update(j, d_, eta, mu_); }) != Status::ok) return DetectionStatus::refused;
     if (status_of([&] { return predictor_.learn(j, u, d_, mu_); }) != Status::ok) return DetectionStatus::refused;
 
-    predictions_.segment(first, ns) = h_;
-    errors_.segment(first, ns) = d_;
-    rates_.segment(first, ns) = mu_;
+    // Plain copies: at 5-10 cells a segment assignment costs more in its
+    // alignment prologue than in the copy.
+    std::copy_n(h_.data(), ns, predictions_.data() + first);
+    std::copy_n(d_.data(), ns, errors_.data() + first);
+    std::copy_n(mu_.data(), ns, rates_.data() + first);
     const bool warm = iterations_(j) >= static_cast<Scalar>(params_.warmup_iterations);
     threshold(warm, gain_.gains().segment(first, ns), detections_.segment(first, ns));
     // Cannot fail: j, the sizes and d were checked above.

@@ -22,10 +22,12 @@ bool all_finite(const Eigen::DenseBase<Derived>& v) noexcept {
 }
 
 /// max |v_i|, or +inf if a value is not finite: the magnitude test of a
-/// product before it is formed (v not empty).
+/// product before it is formed (v not empty). One pass: the maximum that
+/// propagates NaN is NaN exactly when a value is NaN, and +inf for an inf.
 template <class Derived>
 Scalar max_abs_or_inf(const Eigen::DenseBase<Derived>& v) noexcept {
-  return all_finite(v) ? v.derived().array().abs().maxCoeff() : std::numeric_limits<Scalar>::infinity();
+  const Scalar m = v.derived().array().abs().template maxCoeff<Eigen::PropagateNaN>();
+  return std::isnan(m) ? std::numeric_limits<Scalar>::infinity() : m;
 }
 
 /// Coefficient-wise max(a, b) that gives b where a is NaN, on every SIMD

@@ -48,11 +48,21 @@ class GaussianGain {
   /// error (a NaN exponent) lands on it.
   static constexpr Scalar kExponentFloor = -40.0;
 
-  /// F = e^x - 1/2, x = -(d - mu)^2 / (2 sigma^2) (Eq. 3.23), coefficient-wise, in [-1/2, 1/2].
+  /// Above this exponent e^x > 1/2 (e^-0.6931 = 0.50002), so F > 0: a
+  /// cell already at gf_max stays there, whatever the exact F.
+  static constexpr Scalar kPositiveFactor = -0.6931;
+
+  /// x = -(d - mu)^2 / (2 sigma^2), floored at kExponentFloor, coefficient-wise.
+  template <class D>
+  auto exponent_of(const Eigen::ArrayBase<D>& d) const noexcept {
+    const Scalar inv_two_sigma2 = 0.5 / (params_.sigma * params_.sigma);
+    return detail::max_or(-(d - params_.mean).square() * inv_two_sigma2, kExponentFloor);
+  }
+
+  /// F = e^x - 1/2 (Eq. 3.23), coefficient-wise, in [-1/2, 1/2].
   template <class D>
   auto factor_of(const Eigen::ArrayBase<D>& d) const noexcept {
-    const Scalar inv_two_sigma2 = 0.5 / (params_.sigma * params_.sigma);
-    return detail::exp_of(detail::max_or(-(d - params_.mean).square() * inv_two_sigma2, kExponentFloor)) - 0.5;
+    return detail::exp_of(exponent_of(d)) - 0.5;
   }
 
   /// F(d) of Eq. 3.23 for one error, as update() computes it.
@@ -64,7 +74,13 @@ class GaussianGain {
     if (!detail::valid_phase(shape_, j)) return Status::bad_phase;
     if (d.size() != shape_.sensors || beta.size() != shape_.sensors) return Status::bad_size;
     auto g = gains_.segment(j * shape_.sensors, shape_.sensors).array();
-    g = detail::bounded_gain(g, factor_of(d.array()), params_.bounds);
+    // Eq. 3.22 with the F of Eq. 3.23. Where g = gf_max and F > 0 the clamp
+    // gives gf_max for any F, so e^x is not taken there: that is most cells
+    // of a learned model, and e^x is most of this update's cost. Select is
+    // evaluated coefficient by coefficient, one branch each.
+    const auto x = exponent_of(d.array());
+    g = (g >= params_.bounds.max_gain && x > kPositiveFactor)
+            .select(g, detail::bounded_gain(g, detail::exp_of(x) - 0.5, params_.bounds));
     return Status::ok;
   }
 

@@ -66,8 +66,7 @@ class Nlms {
     const Scalar denom = params_.epsilon + q;
     // mu capped (a ConstantRate scale can push it past step): the fraction
     // of d removed, mu ||u||^2 / (epsilon + ||u||^2) < mu, stays below 1.5.
-    const Scalar largest = detail::capped_rate_times_error(mu, d, detail::kMaxStepFraction, step_) / denom;
-    step_ /= denom;
+    const Scalar largest = detail::capped_rate_times_error(mu, d, detail::kMaxStepFraction, step_, 1.0 / denom);
     // |u_k| <= ||u|| <= max(||u||^2, 1): no max over u needed.
     if (!detail::outer_product_fits(std::max(q, 1.0), largest) ||
         !bound_.take(weights_, shape_.sensors, j, std::max(q, 1.0) * largest))

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "hurdle/detail/finite.hpp"
 #include "hurdle/predict/detail/symmetric.hpp"
@@ -78,7 +79,8 @@ class Rls {
   [[nodiscard]] Status learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
     if (d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
-    if (!detail::all_finite(d) || !detail::all_finite(mu)) return Status::bad_value;
+    const Scalar dmax = detail::max_abs_or_inf(d);
+    if (!(dmax <= std::numeric_limits<Scalar>::max()) || !detail::all_finite(mu)) return Status::bad_value;
     const Index n = shape_.inputs();
     const Scalar demand = std::clamp(mu.mean(), 0.0, 1.0);
     const Scalar lambda = 1.0 - (1.0 - params_.min_forgetting) * demand;
@@ -87,7 +89,6 @@ class Rls {
     const auto k = static_cast<Index>(updates_(j)) % n;
     // Forgetting update and regulariser in one pass; gain_ = P_old u. The
     // gain times max|d| is checked with it, so a refusal changes nothing.
-    const Scalar dmax = d.cwiseAbs().maxCoeff();
     const Scalar room = bound_.room(weights_, shape_.sensors, j);
     const Scalar denom = detail::forget_add_regularise(p, u, lambda, k, rho, gain_, column_, dmax, room).first;
     if (!(denom > 0)) return Status::non_finite;

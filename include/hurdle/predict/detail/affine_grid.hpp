@@ -78,11 +78,12 @@ inline void affine_predict(const Matrix& weights, Index sensors, Index j, ConstV
 /// scale or eta) are capped, so a step cannot diverge.
 inline constexpr Scalar kMaxStepFraction = 1.5;
 
-/// step = min(mu, cap) .* d over a phase's cells, the scale of each cell's
-/// learning step (a NaN rate stays NaN and is then refused).
+/// step = min(mu, cap) .* d * scale over a phase's cells, the scale of each
+/// cell's learning step (a NaN rate stays NaN and is then refused).
 /// @return max |step|, or +inf if a step is not finite (detail::max_abs_or_inf)
-inline Scalar capped_rate_times_error(ConstVectorView mu, ConstVectorView d, Scalar cap, VectorView step) noexcept {
-  step.array() = mu.array().min(cap) * d.array();
+inline Scalar capped_rate_times_error(ConstVectorView mu, ConstVectorView d, Scalar cap, VectorView step,
+                                      Scalar scale = 1.0) noexcept {
+  step.array() = mu.array().min(cap) * (d.array() * scale);
   return max_abs_or_inf(step);
 }
 
