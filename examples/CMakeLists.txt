@@ -5,6 +5,12 @@ foreach(source ${HURDLE_SIMPLE_EXAMPLES})
   add_executable(hurdle_${name} ${source})
   target_link_libraries(hurdle_${name} PRIVATE hurdle::hurdle hurdle_warnings)
 endforeach()
+# A user's own predictor and gain rule in the Controller, save/load and the
+# conformance suite: built and run as a test.
+if(HURDLE_BUILD_TESTS)
+  add_test(NAME example_custom_policy COMMAND hurdle_custom_policy)
+  set_tests_properties(example_custom_policy PROPERTIES LABELS "examples")
+endif()
 
 find_package(PkgConfig)
 if(PkgConfig_FOUND)

@@ -17,6 +17,7 @@
 #include "hurdle/predict/nlms.hpp"
 #include "hurdle/predict/rls.hpp"
 #include "support/catch.hpp"
+#include "support/fake_policies.hpp"
 #include "support/kinematic_robot.hpp"
 
 using namespace hurdle;
@@ -328,4 +329,74 @@ TEST_CASE("Closed loop: seven start positions - a growing weight norm cuts the l
               grown);
   CHECK(unit >= 45);  // unlearned: at least 0.3 of the 150 late trials fail
   CHECK(2 * grown < unit);
+}
+
+namespace {
+/// The controller around fake detection policies and a recording map:
+/// only the composition is under test.
+using Faked = Controller<hurdle_test::FakePredictor, hurdle_test::FakeRate, hurdle_test::FakeGain,
+                         hurdle_test::FakeMap>;
+
+Faked::Params faked_params() {
+  Faked::Params p;
+  p.shape = GridShape{3, 4, 2};
+  p.detection.threshold = 0.1;
+  p.detection.predictor.expected = 0.5;
+  p.raw.range_scaling = StrideDivider::RangeScaling::configured_max;
+  p.raw.range_max = Vector::Constant(3, 300.0);
+  return p;
+}
+}  // namespace
+
+TEST_CASE("with fake policies: each completed phase's signed detections reach the map once, the tick's bin is "
+          "integrated",
+          "[controller]") {
+  Faked c(faked_params());
+  Vector f = Vector::Zero(2), q = Vector::Zero(8);
+  // Normalised ranges are range / 300: d = (1, 0.5, 1) - 0.5 = (0.5, 0, 0.5).
+  const Vector r = (Vector(3) << 300.0, 150.0, 300.0).finished();
+  std::vector<Index> bins;
+  long completed = 0;
+  for (int t = 0; t < 3000; ++t) {
+    bins.push_back(c.current_phase());
+    const TickResult res = c.tick(f, r, TickInput{}, q);
+    REQUIRE(res.status == TickStatus::ok);
+    completed += res.phase_completed ? 1 : 0;
+  }
+  const auto& map = c.map();
+  REQUIRE(map.integrated.size() == bins.size());
+  CHECK(map.integrated == bins);  // the bin of the stride phase before each tick's step
+  REQUIRE(static_cast<long>(map.novelties.size()) == completed);
+  CHECK(completed > 8);
+  for (const auto& n : map.novelties) {
+    CHECK(n.o(0) == 0.5);  // g d, signed, above th: passed on as it is
+    CHECK(n.o(1) == 0.0);
+    CHECK(n.o(2) == 0.5);
+  }
+  CHECK(c.detection().predictor().learned == completed);
+}
+
+TEST_CASE("with fake policies: a bad sample is counted once and reaches no layer but the CPG", "[controller]") {
+  Faked c(faked_params());
+  Vector f = Vector::Zero(2), q = Vector::Zero(8);
+  const Vector good = Vector::Constant(3, 300.0);
+  const Vector bad = (Vector(3) << 300.0, std::numeric_limits<Scalar>::quiet_NaN(), 300.0).finished();
+  const Vector far = Vector::Constant(3, 2e6);  // beyond max_range
+  int n_bad = 0, n_far = 0;
+  for (int t = 0; t < 2000; ++t) {
+    const bool is_bad = t % 97 == 5, is_far = t % 89 == 7;
+    const TickResult res = c.tick(f, is_bad ? bad : (is_far ? far : good), TickInput{}, q);
+    if (is_bad) {
+      ++n_bad;
+      CHECK(res.status == TickStatus::rejected_sample);
+    } else if (is_far) {
+      ++n_far;
+      CHECK(res.status == TickStatus::out_of_range);
+    }
+  }
+  CHECK(c.rejected_samples() == n_bad);
+  CHECK(c.out_of_range_samples() == n_far);
+  CHECK(c.raw().rejected_samples() == 0);  // never handed to the raw layer
+  CHECK(c.raw().range_max().maxCoeff() == 300.0);
+  CHECK(c.map().integrated.size() == 2000u);  // the map and CPG still run every tick
 }

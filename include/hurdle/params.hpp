@@ -239,4 +239,13 @@ void check_own_params(const P& p, const char* where) {
 }
 
 }  // namespace detail
+
+// What a policy of one's own uses to describe and check its Params
+// (examples/custom_policy.cpp): if_params for its hidden-friend
+// visit_params, visit_nested for a nested Params, check_params in its
+// constructor.
+using detail::check_params;
+using detail::if_params;
+using detail::visit_nested;
+
 }  // namespace hurdle
