@@ -70,8 +70,8 @@ enum class CouplingForm {
   /// atan2 per leg and RK4 sub-step (the stages' angles are the start's plus
   /// a small-angle series), and 12 sines per stage, taken from their series
   /// while the phase errors are below 0.5 rad (locked or nearly so) and from
-  /// libm otherwise: 0.5 µs per 1 ms tick when locked (bench
-  /// part/HopfCpg_step, one core of the development VM).
+  /// libm otherwise: about half of a tick when locked (bench
+  /// part/HopfCpg_step).
   kPhaseConsistent,
 };
 

@@ -101,7 +101,7 @@ class Lms {
   /// shrinks the error at the current input. eta_j is sized on the
   /// calibration inputs; a phase calibrated on small or constant features
   /// and then fed larger ones would otherwise step with mu ||u||^2 > 2 and
-  /// diverge (the fuzzer found the weights overflowing). Inputs like the
+  /// diverge until the weights overflow. Inputs like the
   /// calibration ones have eta ||u||^2 ~ 1 / rate_divisor (0.8 by default;
   /// the ODE example's walks reach 1.03), where the cap is inactive.
   /// Returns non_finite, changing nothing, if a term u_k mu_i d_i would not be finite.

@@ -19,10 +19,9 @@ namespace hurdle {
 /// n = 50, tending to 1.
 /// @param n iterations (strides) so far, >= 0
 inline Scalar experience(Scalar n) noexcept {
-  // The formula rounds to exactly 1 from n = 226 on (checked for every
-  // integer n from 400 to 1e5 and sampled to 1e8; it decreases in n); past
-  // n ~ 3590 its inner exp underflows and libm takes a slow path: 17 ns a
-  // call instead of 3 (bench/README.md).
+  // The formula rounds to exactly 1 from n = 226 on (it decreases in n);
+  // past n ~ 3590 its inner exp underflows and libm takes a slow path,
+  // about 6x the cost of a normal call.
   if (n >= 400.0) return 1.0;
   return std::exp(-0.1 * std::exp(-(n / 5.0 - 10.0)));
 }

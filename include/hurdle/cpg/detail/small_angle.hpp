@@ -15,7 +15,7 @@ inline constexpr Scalar kAtanSmallBound = 0.1;
 /// sin x for |x| <= kSinSmallBound: the Taylor series through x^15 (through
 /// x^9 for |x| <= 1/16). The first term left out is below 4.3e-20 |x|, so
 /// the error is the rounding of the Horner sum (about 1 ulp); libm's sin is
-/// a call of 20-30 ns on the development VM, this is 5-8 multiply-adds.
+/// a call of tens of ns, this is 5-8 multiply-adds.
 constexpr Scalar sin_small(Scalar x) noexcept {
   const Scalar x2 = x * x;
   if (x2 <= 1.0 / 256) {

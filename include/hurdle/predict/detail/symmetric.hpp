@@ -26,8 +26,8 @@ auto upper(Block&& p) {
 }
 
 /// g = P u for the symmetric P stored in the upper triangle of the block p,
-/// by Eigen's selfadjoint kernel: an inline column loop of our own was no
-/// faster (bench/README.md, run 8) and would reorder P's rounding.
+/// by Eigen's selfadjoint kernel: a column loop of our own is no faster
+/// and would reorder P's rounding.
 template <class Block>
 void symmetric_product(const Block& p, ConstVectorView u, VectorView g) noexcept {
   g.noalias() = upper(p) * u;
