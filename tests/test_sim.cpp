@@ -19,10 +19,9 @@ using namespace quadruped;
 
 namespace {
 
-/// The check of issue 4: no learning signal, and every trial cleared, in the
-/// last `quiet` trials. It is what the learning test asserts and what the
-/// baseline without learning must fail.
-bool signals_stopped(const Outcome& r, int quiet) {
+/// No learning signal, and every trial cleared, in the last `quiet` trials:
+/// what the learning test asserts and what the baseline must fail.
+[[maybe_unused]] bool signals_stopped(const Outcome& r, int quiet) {
   const int n = static_cast<int>(r.trials.size());
   if (n <= quiet) return false;
   for (int k = n - quiet; k < n; ++k) {
@@ -161,7 +160,7 @@ TEST_CASE("walk: the CPG walks the robot straight without falling", "[sim][walk]
 }
 
 /// Signals in the last `quiet` trials of a run.
-int late_signals(const Outcome& r, int quiet) {
+[[maybe_unused]] int late_signals(const Outcome& r, int quiet) {
   int n = 0;
   for (std::size_t k = r.trials.size() > static_cast<std::size_t>(quiet) ? r.trials.size() - quiet : 0;
        k < r.trials.size(); ++k)
@@ -169,19 +168,24 @@ int late_signals(const Outcome& r, int quiet) {
   return n;
 }
 
-TEST_CASE("learn-fixed: learned from at least 4 of 5 starts over a stride, 2 seeds", "[sim][learn]") {
+// The closed loop runs in the C++17 build only; the C++20 build compiles
+// the same code, and a second run of it would double the suite's time.
+#if __cplusplus < 202002L
+TEST_CASE("learn-fixed: learned in at least 15 of 20 runs over a stride, 4 seeds", "[sim][learn]") {
   // Five start distances spread over one stride, so the obstacle meets the
-  // gait in five different phases, and two seeds, each of which also draws
+  // gait in five different phases, and four seeds, each of which also draws
   // the world's variations (friction, servo gain, obstacle, start and
   // heading per trial). Learned: no signal and every trial cleared in the
-  // last 6 of 12 trials. The goal is >= 95 % over a stride in a
-  // campaign (docs/learning.md); a unit test can only check that a
-  // 10-run grid is not far below it: >= 8 of 10 (a run fails alone about
-  // 1 time in 15 there; 3 or more of 10 fail with probability ~3 %).
+  // last 6 of 12 trials. The goal is >= 95 % over a stride in a campaign
+  // (docs/learning.md). By this criterion, read off the first 12 trials of
+  // the campaigns' 30-trial runs at these five starts, a run fails alone
+  // 5-6 % of the time (5 of 100, 3 of 50, 1 of 18 runs), and single runs
+  // flip with an ulp: at p = 0.06, 6 or more of 20 fail with probability
+  // 0.1 %, while a rate of 50 % passes with probability ~2 %.
   // Without learning the same starts must leave something to learn, and
   // learning must at least halve the late signals.
   const double distances[] = {4.1, 4.3, 4.5, 4.7, 4.9};
-  const std::uint64_t seeds[] = {1, 2};
+  const std::uint64_t seeds[] = {1, 2, 3, 4};
   constexpr int kTrials = 12, kQuiet = 6;
   int late = 0, late_trials = 0, base_late = 0, base_trials = 0, fell = 0, learned = 0, runs = 0;
   std::ostringstream log;
@@ -213,10 +217,11 @@ TEST_CASE("learn-fixed: learned from at least 4 of 5 starts over a stride, 2 see
   INFO(log.str() << "learned " << learned << " of " << runs << "; late signals " << late << " of " << late_trials
                  << " trials with learning, " << base_late << " of " << base_trials << " without");
   CHECK(fell == 0);
-  CHECK(learned >= 8);
+  CHECK(learned >= 15);
   REQUIRE(base_late > 0);  // there is something to learn from these starts
   CHECK(static_cast<double>(late) / late_trials <= 0.5 * static_cast<double>(base_late) / base_trials);
 }
+#endif
 
 #else
 
