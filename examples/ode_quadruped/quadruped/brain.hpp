@@ -35,14 +35,12 @@ struct LearnerSettings {
   int warmup_iterations = 30;     ///< phase iterations before detections count
   bool nearer_only = true;        ///< only nearer-than-expected errors are detections
   double reflex_cooldown = 2.0;   ///< s
-  /// alpha_stm of (3.28): with the cap below, one same-sign signal grows
-  /// a phase's response by ~1.5x for the approach's strongest memories.
-  double alpha_stm = 10.0;
+  double alpha_stm = 5.0;         ///< alpha_stm of (3.28)
   double stm_c = 0.1;             ///< c of (3.28): the step a zero weight takes (the library's default)
   double min_weight_norm = 1.0;   ///< floor on a nonzero ||w_j|| (1: the dissertation's unit norm)
-  /// cap on ||w_j|| (1: the dissertation's unit norm); 4 lets repeated
-  /// signals grow the response up to 4x (docs/learning.md §10).
-  double max_weight_norm = 4.0;
+  /// cap on ||w_j|| (1: the dissertation's unit norm; docs/learning.md §10
+  /// measured 4 with alpha_stm 10: no gain over a stride)
+  double max_weight_norm = 1.0;
   double tau_bl = 0.2;            ///< tau_bl of (3.30), s (the library's default)
   double stm_time_scale = 1.0;    ///< T_s of (3.26), s (the library's default)
   /// Bound on k_bl bl, rad (infinite: none; hurdle::Controller::Params::max_stride_modulation).
