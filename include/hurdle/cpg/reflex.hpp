@@ -81,7 +81,7 @@ class StepOverReflex {
     /// ask the learned stride change for opposite signs, so it never
     /// settles. After a near-side lift-off the bound comes closer, by at
     /// most h L, and keeps the next approaches on that side. It never moves
-    /// beyond k L: the ODE example's lift-offs beyond ~1.45 L gave touches
+    /// beyond k L: the ODE example's lift-offs beyond ~1.55 L gave touches
     /// of the wrong sign (docs/learning.md §10).
     Scalar arming_hysteresis = 0.0;
 
@@ -102,7 +102,8 @@ class StepOverReflex {
                   Bounds::at_least(0)},
         p.hip_hold);
       v(ParamInfo{"arming_hysteresis", "h",
-                  "the arming bound's largest shift towards the last lift-off, (k + c) L with |c| <= h", "stride lengths",
+                  "how far the arming bound comes closer after a near-side lift-off: (k + c) L, -h <= c <= 0",
+                  "stride lengths",
                   Bounds::from_below(0, 0.5)},
         p.arming_hysteresis);
     }
