@@ -24,6 +24,7 @@
 
 #include "support/baseline.hpp"
 #include "support/records.hpp"
+#include "support/phase_runner.hpp"
 #include "support/timing.hpp"
 
 namespace hurdle_bench {
@@ -31,36 +32,6 @@ namespace {
 
 constexpr Index kStridesPerChunk = 4;  // 64 updates at Bioloid, 160 at AIBO
 
-/// One stage and its place in the record pool.
-template <class Impl>
-struct Runner {
-  Impl stage;
-  const PhaseRecords& pool;
-  Index k = 0;
-
-  Runner(const GridShape& shape, const PhaseRecords& records) : stage(shape, typename Impl::Params{}), pool(records) {}
-
-  void updates(Index n) {
-    for (Index s = 0; s < n; ++s) {
-      auto status = stage.update(pool.phase(k), pool.inputs.col(k), pool.ranges.col(k));
-      benchmark::DoNotOptimize(status);
-      if (++k == pool.size()) k = 0;
-    }
-  }
-
-  /// TSC ticks of n updates.
-  std::uint64_t timed(Index n) {
-    const std::uint64_t t0 = tsc_begin();
-    updates(n);
-    return tsc_end() - t0;
-  }
-};
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
 
 /// Each iteration: a chunk of `first`, a chunk of `second` (their order
 /// swapped every other iteration, so neither always runs after the other's
@@ -69,8 +40,8 @@ double quantile(std::vector<double> v, double q) {
 template <class First, class Second>
 void paired(benchmark::State& state, GridShape shape) {
   const PhaseRecords pool(shape, kPoolStrides);
-  Runner<First> a(shape, pool);
-  Runner<Second> b(shape, pool);
+  PhaseRunner<First, GridShape> a(shape, pool);
+  PhaseRunner<Second, GridShape> b(shape, pool);
   a.updates(kWarmupStrides * shape.phases);
   b.updates(kWarmupStrides * shape.phases);
   const Index chunk = kStridesPerChunk * shape.phases;

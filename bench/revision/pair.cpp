@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/phase_runner.hpp"
 #include "../support/records.hpp"
 #include "../support/timing.hpp"
 
@@ -41,30 +42,6 @@ using namespace hurdle_bench;
 
 static int g_pairs = 2000;
 
-template <class Impl, class Sh>
-struct PhaseRunner {
-  Impl stage;
-  const PhaseRecords& pool;
-  Index k = 0;
-  PhaseRunner(const Sh& shape, const PhaseRecords& records) : stage(shape, typename Impl::Params{}), pool(records) {}
-  void updates(Index n) {
-    for (Index s = 0; s < n; ++s) {
-      auto status = stage.update(pool.phase(k), pool.inputs.col(k), pool.ranges.col(k));
-      asm volatile("" : : "r"(&status) : "memory");
-      if (++k == pool.size()) k = 0;
-    }
-  }
-  std::uint64_t timed(Index n) {
-    const std::uint64_t t0 = tsc_begin();
-    updates(n);
-    return tsc_end() - t0;
-  }
-};
-
-double quantile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
 
 template <class A, class B>
 void report(const char* name, A& a, B& b, Index chunk) {
