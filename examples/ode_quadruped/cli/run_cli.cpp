@@ -113,6 +113,10 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
   app->add_option("--dt", o.world.dt, "physics and controller step, s")
       ->capture_default_str()
       ->check(CLI::Range(1e-4, 0.02));
+  app->add_option("--quickstep-iterations", o.world.quickstep_iterations,
+                 "iterations of ODE's quick-step solver per physics step")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   app->add_option("--strides", o.strides, "walk: strides to measure")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
