@@ -64,7 +64,7 @@ template <class Ctrl>
 void ode_with_controller(benchmark::State& state) {
   const quadruped::Options& o = bioloid();
   quadruped::ControllerBrain<Ctrl> brain(
-      quadruped::controller_params<Ctrl>(o.gait, o.learner, o.range.count, o.trial.reflex_k));
+      quadruped::controller_params<Ctrl>(o.gait, o.learner, o.range, o.trial.reflex_k));
   walk_step(state, brain);
 }
 

@@ -185,21 +185,30 @@ TEST_CASE("Closed loop: one controller learns three alternating start distances"
 TEST_CASE("The reflex can arm from the robot's own detections - without a distance", "[controller][reflex]") {
   Controller<>::Params p = loop_params();
   p.reflex_trigger = ReflexTrigger::detection;
-  Controller<> c(p);
   hurdle_test::KinematicRobot robot;
+  // Ray i meets the ground a_i = 6.8 + 3.3 i cm ahead of the paw (the
+  // sensors' origin: b = 0) at a slant of hypot(a_i, h) m, read as 1000 per m.
+  p.obstacle.reach.resize(10);
+  for (Index i = 0; i < 10; ++i) {
+    const Scalar ahead = robot.first_ray_ahead + robot.ray_spacing * static_cast<Scalar>(i);
+    p.obstacle.reach(i) = ahead / std::hypot(ahead, robot.sensor_height) / 1000.0;
+  }
+  Controller<> c(p);
   Loop loop(c, robot);
   loop.walk(40.0);
-  // The nearest two rays look 6.8 and 10.1 cm ahead of the paw, so a
-  // nearer-than-expected detection there arms the reflex with the obstacle
-  // within about 1.5 strides; it fires at the next lift-off, before the paw
-  // reaches the obstacle.
+  // The robot's rays read the obstacle's top, (1 - 0.03 / 0.164) of the way to
+  // the ground point: its distance is read short, never long, so the reflex
+  // arms no earlier than the dissertation's rule would from the true
+  // distance: the lift-off is within k L = 1.3 L of the obstacle, and
+  // before the paw reaches it.
+  const Scalar k_L = p.reflex.distance_factor * robot.stride_at_base_amplitude;
   int fired = 0;
   for (int t = 0; t < 5; ++t) {
     const auto out = loop.trial(0.33);
     fired += out.reflex_fired ? 1 : 0;
     if (out.reflex_fired) {
       CHECK(out.takeoff_gap > 0.0);
-      CHECK(out.takeoff_gap < 0.15);
+      CHECK(out.takeoff_gap <= k_L);
     }
   }
   CHECK(fired == 5);
@@ -399,4 +408,128 @@ TEST_CASE("with fake policies: a bad sample is counted once and reaches no layer
   CHECK(c.raw().rejected_samples() == 0);  // never handed to the raw layer
   CHECK(c.raw().range_max().maxCoeff() == 300.0);
   CHECK(c.map().integrated.size() == 2000u);  // the map and CPG still run every tick
+}
+
+// ObstacleTracker: every expected value below is worked out by hand from the
+// class comment's definitions (walked distance L per stride; a detection at
+// a_i r_i ahead with variance (sigma_r a_i r_i)^2 + sigma_0^2; distance =
+// p - s + b), with the inverse-variance mean written out, not the gain form.
+namespace {
+
+ObstacleTracker::Params tracker_params() {
+  ObstacleTracker::Params p;
+  p.reach = (Vector(3) << 0.001, 0.002, 0.0).finished();  // sensor 2 is not tracked
+  p.paw_offset = 0.03;
+  p.relative_noise = 0.05;
+  p.noise_floor = 0.003;
+  p.drift = 0.0;
+  p.gate = 3;
+  p.min_detections = 1;
+  return p;
+}
+
+template <class F>
+std::string config_error_of(F&& make) {
+  try {
+    make();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no ConfigError)";
+}
+
+// One phase of ticks with the given raw ranges, then its detections.
+void phase(ObstacleTracker& t, const Vector& ranges, const Vector& o) {
+  REQUIRE(t.take_ranges(ranges) == Status::ok);
+  REQUIRE(t.phase_completed(o) == Status::ok);
+}
+
+}  // namespace
+
+TEST_CASE("ObstacleTracker: a detection's distance, walked off at L per stride", "[controller][tracker]") {
+  ObstacleTracker t(3, tracker_params());
+  REQUIRE(std::isnan(t.distance()));
+  REQUIRE(t.advance(0.0, 0.07) == Status::ok);
+  // Two ticks of ranges: the phase's mean is (100 + 200) / 2 = 150 units.
+  REQUIRE(t.take_ranges((Vector(3) << 100, 500, 500).finished()) == Status::ok);
+  phase(t, (Vector(3) << 200, 500, 500).finished(), (Vector(3) << -0.5, 0, -1).finished());
+  // Sensor 0: 0.001 m/unit x 150 = 0.15 m ahead of the sensors, the paw 0.03 behind them.
+  CHECK(t.distance() == hurdle_test::Approx(0.18).margin(1e-12));
+  CHECK(t.detections() == 1);
+  // A quarter stride of 0.07 m, then 0.6 more across the stride's wrap: 0.85 x 0.07 walked.
+  REQUIRE(t.advance(0.25, 0.07) == Status::ok);
+  CHECK(t.distance() == hurdle_test::Approx(0.18 - 0.0175).margin(1e-12));
+  REQUIRE(t.advance(0.85, 0.07) == Status::ok);
+  REQUIRE(t.advance(0.1, 0.07) == Status::ok);
+  CHECK(t.distance() == hurdle_test::Approx(0.18 - 0.07 * 1.1).margin(1e-12));
+  // Positive detections (farther than predicted) and untracked sensors are no measurement.
+  phase(t, (Vector(3) << 10, 10, 10).finished(), (Vector(3) << 0.9, 0, -1).finished());
+  CHECK(t.detections() == 1);
+}
+
+TEST_CASE("ObstacleTracker: consistent detections are averaged by their variances, a far one starts anew",
+          "[controller][tracker]") {
+  ObstacleTracker t(3, tracker_params());
+  REQUIRE(t.advance(0.0, 0.07) == Status::ok);
+  phase(t, (Vector(3) << 150, 0, 0).finished(), (Vector(3) << -1, 0, 0).finished());  // 0.15 m
+  phase(t, (Vector(3) << 0, 80, 0).finished(), (Vector(3) << 0, -1, 0).finished());   // 0.16 m
+  const double r1 = 0.05 * 0.15 * 0.05 * 0.15 + 0.003 * 0.003;
+  const double r2 = 0.05 * 0.16 * 0.05 * 0.16 + 0.003 * 0.003;
+  const double mean = (0.15 / r1 + 0.16 / r2) / (1 / r1 + 1 / r2);
+  CHECK(t.detections() == 2);
+  CHECK(t.distance() == hurdle_test::Approx(mean + 0.03).epsilon(1e-12));
+  CHECK(t.deviation() == hurdle_test::Approx(std::sqrt(1 / (1 / r1 + 1 / r2))).epsilon(1e-12));
+  // 0.40 m is ~20 standard deviations away: a new obstacle, on its own.
+  phase(t, (Vector(3) << 400, 0, 0).finished(), (Vector(3) << -1, 0, 0).finished());
+  CHECK(t.detections() == 1);
+  CHECK(t.distance() == hurdle_test::Approx(0.43).margin(1e-12));
+}
+
+TEST_CASE("ObstacleTracker: unknown until min_detections, forgotten a stride past the paw, drift widens",
+          "[controller][tracker]") {
+  ObstacleTracker::Params p = tracker_params();
+  p.min_detections = 2;
+  p.drift = 0.001;
+  ObstacleTracker t(3, p);
+  REQUIRE(t.advance(0.0, 0.1) == Status::ok);
+  phase(t, (Vector(3) << 150, 0, 0).finished(), (Vector(3) << -1, 0, 0).finished());
+  CHECK(std::isnan(t.distance()));
+  phase(t, (Vector(3) << 150, 0, 0).finished(), (Vector(3) << -1, 0, 0).finished());
+  REQUIRE(t.distance() == hurdle_test::Approx(0.18).margin(1e-12));
+  const double r = 0.05 * 0.15 * 0.05 * 0.15 + 0.003 * 0.003;
+  REQUIRE(t.deviation() == hurdle_test::Approx(std::sqrt(r / 2)).epsilon(1e-12));
+  // Half a stride of 0.1 m adds 0.001 x 0.05 to the variance.
+  REQUIRE(t.advance(0.5, 0.1) == Status::ok);
+  CHECK(t.deviation() == hurdle_test::Approx(std::sqrt(r / 2 + 0.00005)).epsilon(1e-12));
+  CHECK(t.distance() == hurdle_test::Approx(0.13).margin(1e-12));
+  // 0.2 more walked: -0.07, less than a stride behind the paw, still kept; 0.04 more and it is gone.
+  for (int k = 0; k < 2; ++k) {
+    REQUIRE(t.advance(0.0, 0.1) == Status::ok);
+    REQUIRE(t.advance(0.5, 0.1) == Status::ok);
+  }
+  CHECK(t.distance() == hurdle_test::Approx(-0.07).margin(1e-12));
+  REQUIRE(t.advance(0.9, 0.1) == Status::ok);
+  CHECK(std::isnan(t.distance()));
+  CHECK(t.detections() == 0);
+}
+
+TEST_CASE("ObstacleTracker: bad input is refused with nothing changed", "[controller][tracker]") {
+  ObstacleTracker t(3, tracker_params());
+  REQUIRE(t.advance(0.0, 0.07) == Status::ok);
+  CHECK(t.take_ranges(Vector::Ones(2)) == Status::bad_size);
+  CHECK(t.phase_completed(Vector::Constant(4, -1)) == Status::bad_size);
+  CHECK(t.detections() == 0);
+  CHECK(t.advance(1.0, 0.07) == Status::bad_value);
+  CHECK(t.advance(0.5, 0.0) == Status::bad_value);
+  CHECK(t.advance(std::nan(""), 0.07) == Status::bad_value);
+  CHECK(t.set_paw_offset(std::numeric_limits<double>::infinity()) == Status::bad_value);
+  CHECK(t.paw_offset() == 0.03);
+  // Nothing walked by the refused calls: a detection now reads as taken.
+  phase(t, (Vector(3) << 150, 0, 0).finished(), (Vector(3) << -1, 0, 0).finished());
+  CHECK(t.distance() == hurdle_test::Approx(0.18).margin(1e-12));
+  ObstacleTracker::Params wrong = tracker_params();
+  wrong.reach = Vector::Ones(2);
+  CHECK(config_error_of([&] { ObstacleTracker(3, wrong); }).find("reach.size()") != std::string::npos);
+  wrong.reach = (Vector(3) << 0.001, -0.001, 0).finished();
+  CHECK(config_error_of([&] { ObstacleTracker(3, wrong); }).find("reach (a)[i] must be >= 0") != std::string::npos);
 }

@@ -650,7 +650,8 @@ TEST_CASE("the rules that tie parameters together are checked at construction, n
     controller_rejects([](Ctl::Params& p) { p.shape.sensors = 0; }, "sensors", ">= 1");
     controller_rejects([](Ctl::Params& p) { p.shape.phases = 0; }, "phases", ">= 1");
     controller_rejects([](Ctl::Params& p) { p.shape.features = -1; }, "features", ">= 0");
-    controller_rejects([](Ctl::Params& p) { p.reflex_sensors = 4; }, "reflex_sensors", "[1, n_s]");
+    controller_rejects([](Ctl::Params& p) { p.reflex_trigger = hurdle::ReflexTrigger::detection; },
+                       "obstacle.reach.size()", "n_s");
     controller_rejects([](Ctl::Params& p) { p.min_range = 5, p.max_range = 5; }, "min_range", "< max_range");
     controller_rejects([](Ctl::Params& p) { p.reflex_trigger = static_cast<hurdle::ReflexTrigger>(7); },
                        "reflex_trigger", "distance, detection or both");

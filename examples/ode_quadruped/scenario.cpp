@@ -336,6 +336,8 @@ nlohmann::json trial_json(const TrialResult& r) {
           {"reflexes_far", r.reflexes_far},
           {"reflex_start_distance", std::isnan(r.reflex_start_distance) ? nlohmann::json(nullptr)
                                                                          : nlohmann::json(r.reflex_start_distance)},
+          {"reflex_start_estimate", std::isfinite(r.reflex_start_estimate) ? nlohmann::json(r.reflex_start_estimate)
+                                                                            : nlohmann::json(nullptr)},
           {"cleared", r.cleared},
           {"fallen", r.fallen},
           {"duration", r.duration},
@@ -375,7 +377,7 @@ template <class Ctrl>
 Outcome run_trials(const Options& o, const Plan& plan, std::ostream& out, std::ostream& err) {
   World world(o.world, o.robot, o.range, o.seed);
   const int ns = world.range().count();
-  ControllerBrain<Ctrl> brain(controller_params<Ctrl>(o.gait, o.learner, ns, o.trial.reflex_k));
+  ControllerBrain<Ctrl> brain(controller_params<Ctrl>(o.gait, o.learner, world.range().params(), o.trial.reflex_k));
   if (!o.load_file.empty()) {
     const hurdle::StateResult loaded = hurdle::load_state_file(brain.controller(), o.load_file);
     if (!loaded.ok()) throw std::runtime_error(loaded.message);

@@ -156,7 +156,7 @@ std::vector<std::unique_ptr<SideStage>> gain_stages(const hurdle::GridShape& sha
 template <class Ctrl>
 class NoReflexBrain {
  public:
-  explicit NoReflexBrain(const typename Ctrl::Params& p) : b_(p) {}
+  explicit NoReflexBrain(const typename Ctrl::Params& p) : b_(without_trigger(p)) {}
   void tick(const SensorFrame& s, double dt, std::array<double, 8>& q) {
     SensorFrame f = s;
     f.obstacle_distance = std::numeric_limits<double>::infinity();
@@ -168,10 +168,17 @@ class NoReflexBrain {
   double bl() const { return b_.bl(); }
   bool reflex_active() const { return false; }
   void set_stride_reference(double L) { b_.set_stride_reference(L); }
+  void set_paw_offset(double b) { b_.set_paw_offset(b); }
+  void set_stride_profile(const std::array<double, 16>& f) { b_.set_stride_profile(f); }
+  double obstacle_estimate() const { return std::numeric_limits<double>::quiet_NaN(); }
   ControllerBrain<Ctrl>& inner() { return b_; }
   const ControllerBrain<Ctrl>& inner() const { return b_; }
 
  private:
+  static typename Ctrl::Params without_trigger(typename Ctrl::Params p) {
+    p.reflex_trigger = hurdle::ReflexTrigger::distance;  // and no distance: the reflex never arms
+    return p;
+  }
   ControllerBrain<Ctrl> b_;
 };
 
@@ -319,8 +326,7 @@ StreamRun run_stream(const Options& o, const StreamPlan& plan, std::vector<std::
                      std::ostream& err) {
   using Ctrl = hurdle::Controller<hurdle::Lms, hurdle::ConfidenceRate, hurdle::GaussianGain, hurdle::StmMap, hurdle::HopfCpg>;
   World world(o.world, o.robot, o.range, o.seed);
-  const int ns = world.range().count();
-  NoReflexBrain<Ctrl> brain(controller_params<Ctrl>(o.gait, o.learner, ns, o.trial.reflex_k));
+  NoReflexBrain<Ctrl> brain(controller_params<Ctrl>(o.gait, o.learner, world.range().params(), o.trial.reflex_k));
   TrialParams tp = o.trial;
   tp.send_signals = false;
   Corridor<NoReflexBrain<Ctrl>> corridor(world, brain, tp);

@@ -15,6 +15,7 @@
 #include "hurdle/learn/concept.hpp"
 #include "hurdle/learn/stm_map.hpp"
 #include "hurdle/novelty/gaussian_gain.hpp"
+#include "hurdle/obstacle_tracker.hpp"
 #include "hurdle/params.hpp"
 #include "hurdle/predict/lms.hpp"
 #include "hurdle/predict/rate.hpp"
@@ -26,8 +27,9 @@ namespace hurdle {
 /// What arms the step-over reflex.
 enum class ReflexTrigger {
   distance,   ///< the caller's paw-obstacle distance (the dissertation's)
-  detection,  ///< the robot's own detections on the nearest sensors (beyond)
-  both,
+  detection,  ///< the distance the robot's own detections give (ObstacleTracker, beyond)
+  both,       ///< the caller's distance where it is known, else the detections'
+
 };
 
 /// Outcome of one tick.
@@ -115,7 +117,9 @@ class Controller {
     typename Cpg::Params cpg{};
     StepOverReflex::Params reflex{};
     ReflexTrigger reflex_trigger = ReflexTrigger::distance;
-    Index reflex_sensors = 2;
+    /// The detection trigger's obstacle tracker; its `reach` (empty by
+    /// default) says which sensors track and how far each sees.
+    ObstacleTracker::Params obstacle{};
     /// bl is bounded by the STM magnitudes of an approach (~0.05, since
     /// each phase's weights have unit norm), so k_bl must be large for bl to
     /// move the paw by a fraction of a stride: 2 rad gives ~0.1 rad on a 0.3
@@ -163,9 +167,7 @@ class Controller {
       v(ParamInfo{"reflex_trigger", "", "what arms the step-over reflex", "", Bounds::in(0, 2),
                   "distance|detection|both"},
         p.reflex_trigger);
-      v(ParamInfo{"reflex_sensors", "", "detection trigger: a nearer detection on one of the first this many "
-                  "sensors arms the reflex, <= n_s", "", Bounds::at_least(1)},
-        p.reflex_sensors);
+      detail::visit_nested(p.obstacle, "obstacle", v);
       v(ParamInfo{"stride_gain", "k_bl", "hip-swing amplitude per unit of bl", "rad", Bounds::at_least(0)},
         p.stride_gain);
       v(ParamInfo{"max_stride_modulation", "", "k_bl bl is clamped to +-this (infinite: no clamp)", "rad",
@@ -193,7 +195,8 @@ class Controller {
         detection_(params.shape, params.detection),
         map_(params.shape, params.map),
         cpg_(params.cpg),
-        reflex_(params.reflex) {
+        reflex_(params.reflex),
+        tracker_(params.shape.sensors, params.obstacle) {
     targets_ = Vector::Zero(kJointCount);
     (void)detail::status_of([&] { return cpg_.joint_targets(targets_); });
   }
@@ -224,7 +227,8 @@ class Controller {
     // Raw layer: the tick's stride phase bin, which the map integrates too.
     const Scalar phase = cpg_.stride_phase();
     const Index bin = raw_.bin_of(phase);
-    if (result.status == TickStatus::ok && raw_.take(bin, phase, features, ranges)) {
+    const bool sample_ok = result.status == TickStatus::ok;
+    if (sample_ok && raw_.take(bin, phase, features, ranges)) {
       // Detection of the phase just completed, then the map's input |o_j| (Eq. 3.24).
       const Index j = raw_.completed_phase();
       result.completed_phase = j;
@@ -233,12 +237,19 @@ class Controller {
         const auto o = detection_.phase_detections(j);
         // Cannot fail: j is the raw layer's, o has n_s finite values.
         (void)detail::status_of([&] { return map_.set_novelty(j, o); });
-        if (params_.reflex_trigger != ReflexTrigger::distance) arm_from_detections(o);
+        (void)tracker_.phase_completed(o);  // cannot fail: o has n_s values
         result.phase_completed = true;
       } else {
         ++refused_phases_;
         result.status = TickStatus::refused_phase;
       }
+    }
+    // The tracker: this tick's ranges begin the next phase; L per stride walked.
+    // A refusal (a sum that would overflow) leaves it as it was.
+    const Scalar stride = std::isfinite(in.stride_length) ? in.stride_length : params_.stride_length;
+    if (tracker_.enabled()) {
+      if (sample_ok) (void)tracker_.take_ranges(ranges);
+      if (stride > 0) (void)tracker_.advance(phase, stride);
     }
 
     // None of the calls below can fail: the bin is in [0, n_p), dt in (0,
@@ -255,10 +266,7 @@ class Controller {
     // back: the boosted leg's amplitude is A + k_rs plus the modulation's
     // change over one tick. (The exact A + k_rs, through a per-leg
     // modulation, changes closed-loop outcomes beyond rounding; it waits.)
-    const Scalar stride = std::isfinite(in.stride_length) ? in.stride_length : params_.stride_length;
-    const Scalar distance = params_.reflex_trigger == ReflexTrigger::detection
-                                ? std::numeric_limits<Scalar>::quiet_NaN()
-                                : in.obstacle_distance;
+    const Scalar distance = reflex_distance(in.obstacle_distance);
     const ReflexBoost boost = reflex_.update(in.dt, distance, stride, cpg_.in_swing(reflex_.leg()));
     const bool fixed_reflex = params_.reflex_ignores_modulation && boost.hip > 0;
     const Scalar hip_boost = fixed_reflex ? boost.hip - modulation : boost.hip;
@@ -291,6 +299,10 @@ class Controller {
   /// For run-time gait and amplitude changes.
   Cpg& cpg() noexcept { return cpg_; }
   const StepOverReflex& reflex() const noexcept { return reflex_; }
+  /// The detection trigger's estimate of the obstacle (distance() NaN if none).
+  const ObstacleTracker& obstacle_tracker() const noexcept { return tracker_; }
+  /// For a calibration after construction (ObstacleTracker::set_paw_offset).
+  ObstacleTracker& obstacle_tracker() noexcept { return tracker_; }
   StepOverReflex& reflex() noexcept { return reflex_; }
   /// k_bl bl clamped to +-max_stride_modulation: the hip amplitude change applied now, rad.
   Scalar stride_modulation() const noexcept {
@@ -305,7 +317,8 @@ class Controller {
     if constexpr (has_invalid_state_v<Cpg>) {
       if (const char* bad = cpg_.invalid_state()) return bad;
     }
-    return reflex_.invalid_state();
+    if (const char* bad = reflex_.invalid_state()) return bad;
+    return tracker_.invalid_state();
   }
 
   Index ticks() const noexcept { return ticks_; }
@@ -336,6 +349,7 @@ class Controller {
     detail::visit_state_of(self.map_, "map", visit);
     detail::visit_state_of(self.cpg_, "cpg", visit);
     detail::visit_state_of(self.reflex_, "reflex", visit);
+    detail::visit_state_of(self.tracker_, "obstacle", visit);
     visit("targets", self.targets_);
     visit("ticks", self.ticks_, StateRule::count);
     visit("rejected_samples", self.rejected_samples_, StateRule::count);
@@ -362,9 +376,23 @@ class Controller {
                       "large enough that (max_feature + |feature_offset[k]|) / feature_scale[k] is finite",
                       scale(k));
     }
-    detail::require(p.reflex_sensors <= p.shape.sensors, "Controller", "reflex_sensors", "in [1, n_s]",
-                    p.reflex_sensors);
+    detail::require(p.reflex_trigger == ReflexTrigger::distance || p.obstacle.reach.size() == p.shape.sensors,
+                    "Controller", "obstacle.reach.size()", "n_s under the detection and both triggers",
+                    p.obstacle.reach.size());
     return p;
+  }
+
+  /// The distance the trigger arms the reflex from (NaN: unknown).
+  Scalar reflex_distance(Scalar given) const noexcept {
+    switch (params_.reflex_trigger) {
+      case ReflexTrigger::distance:
+        return given;
+      case ReflexTrigger::detection:
+        return tracker_.distance();
+      case ReflexTrigger::both:
+        break;
+    }
+    return std::isfinite(given) ? given : tracker_.distance();
   }
 
   /// ok, rejected_sample (a non-finite value, counted) or out_of_range (a
@@ -381,22 +409,13 @@ class Controller {
     return TickStatus::out_of_range;
   }
 
-  template <class Segment>
-  void arm_from_detections(const Segment& o) noexcept {
-    for (Index i = 0; i < params_.reflex_sensors; ++i) {
-      if (o(i) < 0.0) {
-        (void)reflex_.arm_from_detection();
-        return;
-      }
-    }
-  }
-
   Params params_;
   StrideDivider raw_;
   Detection detection_;
   Map map_;
   Cpg cpg_;
   StepOverReflex reflex_;
+  ObstacleTracker tracker_;
   Vector targets_;     // last set-points
   Index ticks_ = 0;
   Index rejected_samples_ = 0;

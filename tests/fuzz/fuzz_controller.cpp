@@ -165,8 +165,8 @@ typename C::Params make_params(Bytes& b) {
   p.shape.phases = b.index(1, 12);
   p.shape.features = b.index(0, 5);
   if (b.u8() > 250) p.shape.sensors = b.index(-2, 0);
-  p.reflex_sensors = b.index(1, 3);
   b.tweak_enum(p.reflex_trigger, 3);
+  if (b.u8() > 128) p.obstacle.reach = Vector::Constant(p.shape.sensors > 0 ? p.shape.sensors : 1, 0.001);
   b.tweak(p.stride_gain);
   b.tweak(p.stride_length);
   b.tweak(p.max_dt);

@@ -218,7 +218,8 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
       ->check(CLI::Range(0.0, 100.0));
   app->add_option("--reflex-trigger", o.learner.reflex_trigger,
                   "what arms the step-over reflex: distance (the simulator's true distance, the dissertation's), "
-                  "detection (the robot's own obstacle detections; no distance is passed) or both")
+                  "detection (the distance the robot's own detections give, tracked over its strides: "
+                  "hurdle::ObstacleTracker; no distance is passed) or both")
       ->capture_default_str()
       ->check(CLI::IsMember({"distance", "detection", "both"}));
   app->add_option("--perturb", o.perturb.scale,

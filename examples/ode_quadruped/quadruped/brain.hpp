@@ -16,6 +16,7 @@
 #include <string>
 
 #include "quadruped/gait.hpp"
+#include "quadruped/sensors.hpp"
 #include "quadruped/trial.hpp"
 
 namespace quadruped {
@@ -60,9 +61,10 @@ inline hurdle::ReflexTrigger reflex_trigger_of(const std::string& name) {
 
 /// Controller parameters for this robot.
 template <class Ctrl>
-typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerSettings& ls, int sensors,
-                                        double reflex_k) {
+typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerSettings& ls,
+                                        const RangeParams& range, double reflex_k) {
   typename Ctrl::Params p;
+  const int sensors = range.count;
   p.shape = hurdle::GridShape{sensors, ls.phases, ls.features};
   if (ls.range_max > 0) {
     p.raw.range_scaling = hurdle::StrideDivider::RangeScaling::configured_max;
@@ -77,6 +79,14 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.reflex = reflex_params(gait, reflex_k, ls.reflex_cooldown);
   p.reflex_ignores_modulation = gait.reflex_ignores_modulation;
   p.reflex_trigger = reflex_trigger_of(ls.reflex_trigger);
+  // The tracker's reach: ray i, at first_angle + i step from the vertical,
+  // sees sin(angle) m ahead per m of range; the table's last row gives m per unit.
+  const auto& t = range.lookup;
+  const double metres_per_unit = (t.distance[3] - t.distance[2]) / (t.value[3] - t.value[2]);
+  p.obstacle.reach.resize(sensors);
+  for (int i = 0; i < sensors; ++i) {
+    p.obstacle.reach(i) = std::sin((range.first_angle_deg + i * range.step_deg) * M_PI / 180) * metres_per_unit;
+  }
   p.stride_gain = ls.stride_gain;
   p.map.alpha_stm = ls.alpha_stm;
   p.map.c = ls.stm_c;
@@ -118,6 +128,11 @@ class ControllerBrain {
   double bl() const { return c_.map().output(); }
   bool reflex_active() const { return c_.reflex().active(); }
   void set_stride_reference(double L) { stride_ = L; }
+  void set_paw_offset(double b) { (void)c_.obstacle_tracker().set_paw_offset(b); }
+  void set_stride_profile(const std::array<double, 16>& f) {
+    (void)c_.obstacle_tracker().set_stride_profile(Eigen::Map<const hurdle::Vector>(f.data(), 16));
+  }
+  double obstacle_estimate() const { return c_.obstacle_tracker().distance(); }
 
   const Ctrl& controller() const { return c_; }
   Ctrl& controller() { return c_; }

@@ -93,6 +93,9 @@ class CpgBrain {
   bool learning_signal(int) { return false; }
   double bl() const { return 0.0; }
   void set_stride_reference(double L) { stride_ = L; }
+  void set_paw_offset(double) {}
+  void set_stride_profile(const std::array<double, 16>&) {}
+  double obstacle_estimate() const { return std::numeric_limits<double>::quiet_NaN(); }
   hurdle::HopfCpg& cpg() { return cpg_; }
   /// Makes the next full swing of the fore-right leg a reflex swing (clearance checks).
   void force_reflex() { (void)reflex_.arm_from_detection(); }

@@ -3,6 +3,7 @@
 /// The corridor: continuous walking, obstacles placed trial after trial, learning signals.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -60,6 +61,8 @@ struct TrialResult {
   double mean_stride = 0.0;    ///< m, over the trial's complete strides
   double bl_min = 0.0, bl_max = 0.0;  ///< range of the map's output during the trial
   double reflex_start_distance = std::numeric_limits<double>::quiet_NaN();  ///< m, at the first reflex swing's lift-off
+  /// m, the brain's own estimate of reflex_start_distance (the detection trigger's), NaN if it has none
+  double reflex_start_estimate = std::numeric_limits<double>::quiet_NaN();
   double heading_before_reset = 0.0;  ///< rad, yaw found (and removed) at the trial's start
   double start_offset = 0.0;          ///< m, the seed's offset on the planned start distance (in `distance`)
   double heading_offset = 0.0;        ///< rad, the seed's heading the trial starts with
@@ -119,6 +122,9 @@ struct CorridorObserver {
 ///   bool reflex_active() const       // the fore-right leg is in its reflex swing
 ///   double bl() const                // the map's output (0 for a bare CPG)
 ///   void set_stride_reference(double L)   // tells the reflex the usual stride length
+///   void set_paw_offset(double b)         // the fore-right paw's distance behind the range sensors at lift-off
+///   void set_stride_profile(const std::array<double, 16>& f)  // share of a stride walked by each sixteenth's end
+///   double obstacle_estimate() const      // the brain's own paw-obstacle distance, m; NaN if none
 template <class Brain>
 class Corridor {
  public:
@@ -168,6 +174,8 @@ class Corridor {
   double warm_up() {
     const int n = std::max(p_.warmup_strides, 7);
     walk_strides(n - 6);
+    paw_offset_sum_ = 0, paw_offset_count_ = 0;
+    bin_walked_.fill(0.0);
     stride_length_ = walk_strides(6);
     if (fallen_ || !(stride_length_ > 0)) {
       const dReal* p = dBodyGetPosition(w_.robot().torso());
@@ -178,6 +186,15 @@ class Corridor {
                            " deg): check the masses, the servo limits and the gait settings");
     }
     b_.set_stride_reference(stride_length_);
+    if (paw_offset_count_ > 0) b_.set_paw_offset(paw_offset_sum_ / paw_offset_count_);
+    // The share of a stride walked by the end of each sixteenth of it (the tracker's odometry).
+    std::array<double, kProfileBins> profile{};
+    double total = 0;
+    for (double w : bin_walked_) total += std::max(w, 1e-9);
+    double sum = 0;
+    for (int k = 0; k < kProfileBins; ++k) profile[k] = (sum += std::max(bin_walked_[k], 1e-9)) / total;
+    profile[kProfileBins - 1] = 1.0;
+    b_.set_stride_profile(profile);
     return stride_length_;
   }
 
@@ -223,7 +240,10 @@ class Corridor {
         ++r.reflexes;
         lifted = false;
         in_reflex = true;
-        if (std::isnan(r.reflex_start_distance)) r.reflex_start_distance = frame_.obstacle_distance;
+        if (std::isnan(r.reflex_start_distance)) {
+          r.reflex_start_distance = frame_.obstacle_distance;
+          r.reflex_start_estimate = b_.obstacle_estimate();
+        }
         if (frame_.obstacle_distance >= kFalseArmingStrides * stride_length_) ++r.reflexes_far;
       }
       was_reflex = reflex_swing;
@@ -316,8 +336,28 @@ class Corridor {
   }
 
   void track_stride() {
+    // The fore-right paw's distance behind the range sensors at its lift-offs, along the heading.
+    const bool swing = b_.in_swing(kRightFore);
+    if (swing && !was_swing_) {
+      double yaw, pitch, roll;
+      w_.robot().attitude(yaw, pitch, roll);
+      const auto& o = w_.range().origin();
+      double paw[3];
+      w_.robot().paw_position(kRightFore, paw);
+      const double front = w_.robot().paw_front_x(kRightFore) - paw[0];  // the paw's front beyond its centre, along x
+      paw_offset_sum_ += (o[0] - paw[0]) * std::cos(yaw) + (o[1] - paw[1]) * std::sin(yaw) - front;
+      ++paw_offset_count_;
+    }
+    was_swing_ = swing;
     const double phase = b_.stride_phase();
     const dReal* p = dBodyGetPosition(w_.robot().torso());
+    {
+      double yaw, pitch, roll;
+      w_.robot().attitude(yaw, pitch, roll);
+      const int bin = std::clamp(static_cast<int>(phase * kProfileBins), 0, kProfileBins - 1);
+      bin_walked_[bin] += (p[0] - last_torso_[0]) * std::cos(yaw) + (p[1] - last_torso_[1]) * std::sin(yaw);
+      last_torso_ = {p[0], p[1]};
+    }
     stride_reflex_ = stride_reflex_ || b_.reflex_active();
     if (phase + 0.5 < last_phase_) {  // wrapped: the reference leg touched down
       if (have_start_) {
@@ -349,6 +389,12 @@ class Corridor {
   std::vector<StrideRecord> strides_;
   std::array<double, 2> start_{};
   bool have_start_ = false;
+  bool was_swing_ = false;
+  static constexpr int kProfileBins = 16;
+  std::array<double, kProfileBins> bin_walked_{};  // torso travel per phase bin over the warm-up's last strides
+  std::array<double, 2> last_torso_{};
+  double paw_offset_sum_ = 0;
+  int paw_offset_count_ = 0;
   bool stride_reflex_ = false;
   double last_phase_ = 0.0;
   double stride_length_ = 0.07;

@@ -36,8 +36,9 @@ struct ReflexBoost {
 ///      approach whose last lift-off was on the near side stays there,
 ///      instead of flipping by one stride between trials. The bound never
 ///      goes beyond k L: farther lift-offs give touches of either sign;
-///   2. detection (**beyond**): the controller calls arm_from_detection() when
-///      its own obstacle detections exceed a level of its choosing.
+///   2. a trigger of the caller's own calls arm_from_detection(). (The
+///      controller's detection trigger gives update() a distance instead:
+///      ObstacleTracker's, so both triggers arm the same swing.)
 ///   Triggers that arrive during the cool-down are ignored.
 /// - **armed**: waiting for the next *full* swing of the stepping leg. If it
 ///   is armed while that leg is already in swing, that swing is let go and
