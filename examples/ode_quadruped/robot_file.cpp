@@ -230,7 +230,8 @@ void apply_robot(Options& o, const std::string& name_or_path) {
     throw RobotFileError(json_file + ": not valid JSON: " + e.what());
   }
   if (!j.is_object()) f.fail("(top level)", "must be an object");
-  f.only(j, {"urdf", "legs", "held_joints", "servo", "range_sensors", "touch", "gait", "reflex", "learner", "about"}, "");
+  f.only(j, {"urdf", "legs", "held_joints", "servo", "range_sensors", "touch", "gait", "reflex", "learner", "physics",
+             "about"}, "");
 
   auto m = std::make_shared<RobotModel>();
   m->json_path = json_file;
@@ -415,6 +416,12 @@ void apply_robot(Options& o, const std::string& name_or_path) {
   if (rf.contains("arming_hysteresis"))
     gs.reflex_hysteresis = f.number(rf, "arming_hysteresis", "reflex", 0, 0.49);
   if (rf.contains("distance_factor")) o.trial.reflex_k = f.number(rf, "distance_factor", "reflex", 0.01, 5);
+
+  if (j.contains("physics")) {
+    const json& ph = f.object(j, "physics", "");
+    f.only(ph, {"quickstep_iterations"}, "physics");
+    o.world.quickstep_iterations = f.integer(ph, "quickstep_iterations", "physics", 1, 1000);
+  }
 
   const json& l = f.object(j, "learner", "");
   f.only(l, {"sensors", "phases", "features", "stride_gain"}, "learner");

@@ -20,6 +20,8 @@ struct WorldParams {
   double gravity = -9.81;       ///< m/s^2 along z
   double erp = 0.2;             ///< world error reduction
   double cfm = 1e-5;            ///< world constraint force mixing
+  /// Quick-step SOR iterations per step; a robot file may set fewer
+  /// (`physics.quickstep_iterations`, docs/robot-files.md).
   int quickstep_iterations = 40;
   double friction = 1.0;        ///< Coulomb mu of paw/floor and paw/obstacle (rubber on wood)
   double contact_erp = 0.3;     ///< per-contact softness

@@ -7,7 +7,8 @@ bin=${1:?usage: $0 path/to/hurdle_quadruped}
 here=$(cd "$(dirname "$0")" && pwd)
 readme="$here/../README.md"
 # The campaigns the table shows, newest configuration first.
-campaigns="hysteresis-near-side-partial near-side-growth-merged-partial near-side-growth-10-seeds
+campaigns="learn-fixed-solver-20-20-seeds learn-fixed-solver-40-20-seeds detection-tracker-20-seeds
+hysteresis-near-side-partial near-side-growth-merged-partial near-side-growth-10-seeds
 learn-fixed-kbl-1.5-20-seeds detection-trigger-5-seeds
 stride-gain-screen learn-fixed-20-seeds reflex-wide-hold-no-learning aibo-learn-fixed-perturbed"
 dirs=
