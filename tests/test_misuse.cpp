@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <initializer_list>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -93,6 +94,125 @@ P primed_predictor() {
 }
 
 }  // namespace
+
+namespace {
+
+/// A snapshot without one member (a counter a refusal is meant to move).
+Snapshot without(Snapshot s, const std::string& name) {
+  s.items.erase(std::remove_if(s.items.begin(), s.items.end(), [&](const auto& item) { return item.first == name; }),
+                s.items.end());
+  return s;
+}
+
+Vector values(std::initializer_list<Scalar> v) {
+  Vector out(static_cast<Index>(v.size()));
+  Index k = 0;
+  for (Scalar x : v) out(k++) = x;
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("the raw layer refuses bad bins - sizes and values - and changes nothing but the count", "[misuse][raw]") {
+  StrideDivider raw(kShape, StrideDivider::Params{});  // n_s 3, n_p 4, n_f 2; running maximum
+  REQUIRE_FALSE(raw.add(0.10, values({1, 2}), values({0.2, 0.4, 0.6})));  // bin 0, entered part-way
+  REQUIRE_FALSE(raw.add(0.30, values({2, 4}), values({0.4, 0.4, 0.4})));  // bin 1, entered normally
+  REQUIRE_FALSE(raw.add(0.35, values({4, 8}), values({0.8, 0.4, 0.2})));
+  const Snapshot before = without(snapshot(raw), "rejected_samples");
+  const Vector f = values({1, 1}), r = values({5, 5, 5});  // a running maximum of 5 would show in the record
+  Index refused = 0;
+  auto refuses = [&](bool published, Status why) {
+    ++refused;
+    CHECK_FALSE(published);
+    CHECK(raw.last_status() == why);
+    CHECK(raw.rejected_samples() == refused);
+  };
+  // take(): a bin outside [0, n_p), a bin that is not the phase's, a phase outside [0, 1).
+  for (Index bin : {Index{-1}, Index{4}, Index{0}, Index{2}, std::numeric_limits<Index>::max()})
+    refuses(raw.take(bin, 0.35, f, r), Status::bad_phase);
+  for (Scalar phase : {-0.1, 1.0, 1.35, kNaN, kInf}) refuses(raw.take(1, phase, f, r), Status::bad_phase);
+  // Sizes: the features without one, with one more, empty; ranges likewise.
+  for (Index n : {Index{0}, Index{1}, Index{3}}) {
+    refuses(raw.add(0.35, Vector::Ones(n), r), Status::bad_size);
+    refuses(raw.take(1, 0.35, Vector::Ones(n), r), Status::bad_size);
+  }
+  for (Index n : {Index{0}, Index{2}, Index{4}}) {
+    refuses(raw.add(0.35, f, Vector::Ones(n)), Status::bad_size);
+    refuses(raw.take(1, 0.35, f, Vector::Ones(n)), Status::bad_size);
+  }
+  // Values: a non-finite stride phase, feature or range, a negative range.
+  refuses(raw.add(kNaN, f, r), Status::bad_value);
+  refuses(raw.add(-kInf, f, r), Status::bad_value);
+  refuses(raw.add(0.35, values({kNaN, 1}), r), Status::bad_value);
+  refuses(raw.add(0.35, f, values({5, kInf, 5})), Status::bad_value);
+  refuses(raw.take(1, 0.35, f, values({5, 5, -1e-9})), Status::bad_value);
+  CHECK(without(snapshot(raw), "rejected_samples") == before);
+
+  // Bin 2 publishes bin 1 from its two accepted ticks only: features
+  // (2 + 4) / 2, (4 + 8) / 2; ranges (0.6, 0.4, 0.3) over the running
+  // maxima of the accepted ticks, (0.8, 0.4, 0.6).
+  REQUIRE(raw.add(0.55, values({0, 0}), values({0.1, 0.1, 0.1})));
+  CHECK(raw.last_status() == Status::ok);
+  CHECK(raw.completed_phase() == 1);
+  CHECK(raw.features() == values({3, 6}));
+  CHECK(raw.ranges()(0) == Approx(0.6 / 0.8));
+  CHECK(raw.ranges()(1) == Approx(1.0));
+  CHECK(raw.ranges()(2) == Approx(0.3 / 0.6));
+  CHECK(raw.rejected_samples() == refused);
+}
+
+TEST_CASE("the raw layer refuses a tick whose phase sum would overflow", "[misuse][raw]") {
+  constexpr Scalar kMax = std::numeric_limits<Scalar>::max();
+  for (int which = 0; which < 2; ++which) {
+    StrideDivider raw(kShape, StrideDivider::Params{});
+    const Vector f = which == 0 ? filled(2, kMax) : filled(2, 1.0);
+    const Vector r = which == 1 ? filled(3, kMax) : filled(3, 1.0);
+    REQUIRE_FALSE(raw.add(0.1, f, r));  // one value near DBL_MAX fits
+    CHECK(raw.last_status() == Status::ok);
+    const Snapshot before = without(snapshot(raw), "rejected_samples");
+    CHECK_FALSE(raw.add(0.1, f, r));  // two do not: refused, not summed to inf
+    CHECK(raw.last_status() == Status::non_finite);
+    CHECK(raw.rejected_samples() == 1);
+    CHECK(without(snapshot(raw), "rejected_samples") == before);
+    // A new bin starts its sums afresh, so the same values fit there.
+    CHECK_FALSE(raw.add(0.3, f, r));
+    CHECK(raw.last_status() == Status::ok);
+    CHECK(all_finite(raw));
+  }
+}
+
+TEST_CASE("the controller counts a tick the raw layer cannot sum as out of range", "[misuse][controller][raw]") {
+  // Limits that admit values near DBL_MAX: the second such tick of a phase
+  // would make its sum inf, so the raw layer refuses it and the tick says so.
+  Controller<>::Params p;
+  p.shape = GridShape{2, 4, 2};
+  p.max_feature = std::numeric_limits<Scalar>::max();
+  Controller<> c(p);
+  Vector q(8);
+  const Vector features = filled(2, 0.9 * std::numeric_limits<Scalar>::max()), ranges = filled(2, 0.5);
+  CHECK(c.tick(features, ranges, TickInput{}, q).status == TickStatus::ok);
+  const TickResult second = c.tick(features, ranges, TickInput{}, q);
+  CHECK(second.status == TickStatus::out_of_range);
+  CHECK(c.out_of_range_samples() == 1);
+  CHECK(c.raw().rejected_samples() == 1);
+  CHECK(all_finite(c));
+  CHECK(q.allFinite());
+}
+
+TEST_CASE("index accessors give an empty or NaN answer for an index outside their range", "[misuse]") {
+  HopfCpg cpg(HopfCpg::Params{});
+  for (Index leg : {Index{-1}, Index{kLegCount}, std::numeric_limits<Index>::max()}) {
+    CHECK_FALSE(cpg.in_swing(leg));
+    CHECK(std::isnan(cpg.leg_phase(leg)));
+  }
+  CHECK(cpg.leg_phase(kRightFore) == cpg.stride_phase());
+  StmMap map(kShape, StmMap::Params{});
+  for (Index j : {Index{-1}, Index{4}}) CHECK(std::isnan(map.synapse(j)));
+  CHECK(map.synapse(3) == 0.0);
+  DetectionStage<Lms, ConfidenceRate, GaussianGain> stage(kShape, {});
+  for (Index j : {Index{-1}, Index{4}, std::numeric_limits<Index>::min()}) CHECK(stage.phase_detections(j).size() == 0);
+  CHECK(stage.phase_detections(3).size() == 3);
+}
 
 TEMPLATE_TEST_CASE("a predictor refuses bad phases and sizes and changes nothing", "[misuse][predict]", Lms, Nlms,
                    Newton, Rls) {
@@ -391,6 +511,8 @@ TEST_CASE("a configuration under which no phase can complete is a ConfigError", 
   CHECK(message([](auto& p) { p.raw.feature_scale = filled(2, 1e-303); }).find("raw.feature_scale") !=
         std::string::npos);
   CHECK(message([](auto& p) { p.raw.feature_scale = filled(2, 1e-300); }).empty());
+  // Ranges are distances: a negative lower limit would let negative ranges into the raw layer.
+  CHECK(message([](auto& p) { p.min_range = -1.0; }).find("min_range") != std::string::npos);
 }
 
 TEST_CASE("current_phase is the bin of the CPG's stride phase - and the map integrates that phase",

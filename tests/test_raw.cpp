@@ -13,6 +13,7 @@ inline int eigen_assert_failures = 0;
     if (!(x)) ++::hurdle_test::eigen_assert_failures;     \
   } while (false)
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -361,7 +362,8 @@ TEST_CASE("a published record equals Eq. 3.1's averages, normalised", "[raw]") {
     Vector f(3), y(5);
     for (hurdle::Index k = 0; k < 3; ++k) f(k) = std::sin(0.37 * t + static_cast<Scalar>(k));
     for (hurdle::Index i = 0; i < 5; ++i) {
-      y(i) = 1.0 + std::cos(0.11 * t * static_cast<Scalar>(i + 1)) * (i == 4 ? 2.0 : 0.5);
+      // Sensor 4 reads 0 for part of the time (ranges are distances, >= 0).
+      y(i) = std::max(0.0, 1.0 + std::cos(0.11 * t * static_cast<Scalar>(i + 1)) * (i == 4 ? 2.0 : 0.5));
     }
     range_max = range_max.cwiseMax(y);
     const auto b = static_cast<hurdle::Index>(phase * 4.0);

@@ -36,7 +36,9 @@ enum class TickStatus {
   rejected_sample,  ///< a non-finite feature or range: not learned from, counted; the CPG still ran
   bad_dt,           ///< dt <= 0, non-finite or > Params::max_dt: nothing advanced, set-points held
   bad_size,         ///< features, ranges or set-point vector of the wrong size: nothing advanced
-  out_of_range,     ///< a finite range or feature outside Params' limits: not learned from, counted; the CPG still ran
+  /// A finite range or feature outside Params' limits (or, with limits near
+  /// DBL_MAX, one whose phase sum would overflow): not learned from, counted; the CPG still ran.
+  out_of_range,
   /// A phase completed and the detection stage refused it (TickResult::detection
   /// says why): not learned from, counted in refused_phases(); the CPG still ran.
   refused_phase,
@@ -177,8 +179,8 @@ class Controller {
       v(ParamInfo{"stride_length", "L", "the usual stride length, when a tick gives none", "m", Bounds::above(0)},
         p.stride_length);
       v(ParamInfo{"max_dt", "", "the longest accepted tick", "s", Bounds::above_up_to(0, 1)}, p.max_dt);
-      v(ParamInfo{"min_range", "", "ranges below are out of range, < max_range", "sensor unit",
-                  Bounds::any().or_infinite()},
+      v(ParamInfo{"min_range", "", "ranges below are out of range, < max_range; ranges are distances", "sensor unit",
+                  Bounds::at_least(0)},
         p.min_range);
       v(ParamInfo{"max_range", "", "ranges above are out of range", "sensor unit", Bounds::any().or_infinite()},
         p.max_range);
@@ -224,7 +226,13 @@ class Controller {
     // Raw layer: the tick's stride phase bin, which the map integrates too.
     const Scalar phase = cpg_.stride_phase();
     const Index bin = raw_.bin_of(phase);
-    if (result.status == TickStatus::ok && raw_.take(bin, phase, features, ranges)) {
+    const bool published = result.status == TickStatus::ok && raw_.take(bin, phase, features, ranges);
+    if (result.status == TickStatus::ok && !published && raw_.last_status() != Status::ok) {
+      // Values within the limits whose phase sum would overflow (limits near DBL_MAX).
+      ++out_of_range_samples_;
+      result.status = TickStatus::out_of_range;
+    }
+    if (published) {
       // Detection of the phase just completed, then the map's input |o_j| (Eq. 3.24).
       const Index j = raw_.completed_phase();
       result.completed_phase = j;

@@ -165,7 +165,11 @@ class DetectionStage {
   /// Updates of each phase so far.
   const Vector& iterations() const noexcept { return iterations_; }
 
-  auto phase_detections(Index j) const noexcept { return detections_.segment(j * shape_.sensors, shape_.sensors); }
+  /// Phase j's n_s detections o; empty for a j outside [0, n_p).
+  auto phase_detections(Index j) const noexcept {
+    const bool valid = detail::valid_phase(shape_, j);
+    return detections_.segment(valid ? j * shape_.sensors : 0, valid ? shape_.sensors : 0);
+  }
 
   const Predictor& predictor() const noexcept { return predictor_; }
   const Rate& rate() const noexcept { return rate_; }

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "hurdle/cpg/concept.hpp"
@@ -221,11 +222,15 @@ class HopfCpg {
   /// (kConstantAngle coupling: 0.023 in the walk).
   Scalar stride_phase() const noexcept { return leg_phase(p_.reference_leg); }
 
-  /// The same time-uniform stride fraction for any leg, in [0, 1).
-  Scalar leg_phase(Index leg) const noexcept { return HopfNetwork::phase_of(x_(leg), z_(leg), duty_); }
+  /// The same time-uniform stride fraction for any leg, in [0, 1); NaN for
+  /// a leg outside [0, 4).
+  Scalar leg_phase(Index leg) const noexcept {
+    if (leg < 0 || leg >= kLegCount) return std::numeric_limits<Scalar>::quiet_NaN();
+    return HopfNetwork::phase_of(x_(leg), z_(leg), duty_);
+  }
 
-  /// True while the leg is in swing (z < 0).
-  bool in_swing(Index leg) const noexcept { return z_(leg) < 0; }
+  /// True while the leg is in swing (z < 0); false for a leg outside [0, 4).
+  bool in_swing(Index leg) const noexcept { return leg >= 0 && leg < kLegCount && z_(leg) < 0; }
 
   /// q = [hip_LF, hip_RF, hip_LH, hip_RH, knee_LF, ..., knee_RH], rad.
   /// @return bad_size, writing nothing, unless q.size() == 8; else ok.

@@ -198,9 +198,10 @@ class StmMap {
 
   /// bl of (3.30): the stride-length change, to be amplified by k_bl.
   Scalar output() const noexcept { return bl_; }
-  /// s_j of (3.29) for the present memory, j in [0, n_p).
+  /// s_j of (3.29) for the present memory, j in [0, n_p); NaN for a j outside.
   /// Saturates at +-DBL_MAX where the sum would overflow (huge memories).
   Scalar synapse(Index j) const noexcept {
+    if (!detail::valid_phase(shape_, j)) return std::numeric_limits<Scalar>::quiet_NaN();
     const Index n = shape_.sensors;
     const Scalar s = w_.segment(j * n, n).dot(stm_.segment(j * n, n).cwiseAbs());
     return std::abs(s) <= kLargest ? s : saturated_synapse(j);

@@ -44,9 +44,10 @@ namespace hurdle {
 /// (e.g. AIBO pitch in degrees: offset 0, scale 90); an empty offset means
 /// 0, an empty scale means 1 (binary touch sensors need none).
 ///
-/// Robustness. A tick with a non-finite value (or inputs of the wrong size)
-/// is rejected before anything is accumulated and counted in
-/// rejected_samples(), so it can never reach the averages or the maxima.
+/// Robustness. A tick with a non-finite value, a negative range, inputs of
+/// the wrong size or values whose phase sum would overflow is rejected
+/// before anything is accumulated and counted in rejected_samples(), so it
+/// can never reach the averages or the maxima.
 ///
 /// Real time: every buffer is allocated by the constructor; add() and
 /// reset() never allocate and never throw.
@@ -149,18 +150,10 @@ class StrideDivider {
   /// @param ranges        the n_s raw range readings y_i, >= 0
   /// @return true when this tick completed a phase and a new record was
   ///         published (completed_phase(), features(), ranges(), inputs());
-  ///         false otherwise, including a rejected tick.
+  ///         false otherwise, including a rejected tick (last_status() says
+  ///         why: bad_size, bad_value or non_finite, as for take()).
   [[nodiscard]] bool add(Scalar stride_phase, ConstVectorView features, ConstVectorView ranges) noexcept {
-    if (features.size() != shape_.features || ranges.size() != shape_.sensors) {
-      ++rejected_samples_;
-      last_status_ = Status::bad_size;
-      return false;
-    }
-    if (!std::isfinite(stride_phase) || !detail::all_finite(features) || !detail::all_finite(ranges)) {
-      ++rejected_samples_;
-      last_status_ = Status::bad_value;
-      return false;
-    }
+    if (!std::isfinite(stride_phase)) return reject(Status::bad_value);
     const Scalar phase = stride_phase - std::floor(stride_phase);
     return take(bin_of(phase), phase, features, ranges);
   }
@@ -171,10 +164,23 @@ class StrideDivider {
     return std::min<Index>(static_cast<Index>(phase * static_cast<Scalar>(shape_.phases)), shape_.phases - 1);
   }
 
-  /// add() for a tick its caller has already checked (sizes, finite values)
-  /// and binned: bin = bin_of(phase), phase in [0, 1). The Controller's
-  /// tick, which needs the bin for the learning map too.
+  /// add() for a tick its caller has already binned: bin = bin_of(phase),
+  /// phase in [0, 1) (the Controller's tick, which needs the bin for the
+  /// learning map too). Refuses, counting it in rejected_samples() and
+  /// changing nothing else (last_status() says why): bad_phase for a phase
+  /// outside [0, 1) or a bin that is not bin_of(phase); bad_size; bad_value
+  /// for a non-finite value or a negative range; non_finite for a tick whose
+  /// phase sums would overflow (values near DBL_MAX).
   [[nodiscard]] bool take(Index bin, Scalar phase, ConstVectorView features, ConstVectorView ranges) noexcept {
+    if (!(phase >= 0 && phase < 1) || bin != bin_of(phase)) return reject(Status::bad_phase);
+    if (features.size() != shape_.features || ranges.size() != shape_.sensors) return reject(Status::bad_size);
+    // Only a tick that stays in its bin adds to sums already taken; a new
+    // bin starts them from this tick's values.
+    const bool stays = bin_ >= 0 && bin == bin_ && !is_normal_advance(bin, phase);
+    const bool values_finite = detail::all_finite(features) && detail::all_finite(ranges);
+    if (!values_finite || !(ranges.array() >= 0).all()) return reject(Status::bad_value);
+    if (stays && !(detail::all_finite(feature_sum_ + features) && detail::all_finite(range_sum_ + ranges)))
+      return reject(Status::non_finite);
     last_status_ = Status::ok;
     if (range_scaling_ == RangeScaling::running_max) range_max_ = range_max_.cwiseMax(ranges);
 
@@ -204,10 +210,6 @@ class StrideDivider {
   /// nothing of it is published, and the phase after it is not either,
   /// since it may be entered half-way through. Keeps the running maxima,
   /// the last record and the counters. Never allocates.
-  /// Why the last add() was rejected: bad_size, bad_value (a non-finite
-  /// value), or ok if it was taken in.
-  Status last_status() const noexcept { return last_status_; }
-
   void reset() noexcept {
     if (bin_ >= 0 && ticks_ > 0) ++discarded_phases_;
     bin_ = -1;
@@ -216,6 +218,9 @@ class StrideDivider {
     feature_sum_.setZero();
     range_sum_.setZero();
   }
+
+  /// Why the last add() or take() was refused (see take()), or ok if it was taken in.
+  Status last_status() const noexcept { return last_status_; }
 
   /// Phase j of the last published record, -1 before the first.
   Index completed_phase() const noexcept { return completed_phase_; }
@@ -229,7 +234,7 @@ class StrideDivider {
   const Vector& range_max() const noexcept { return range_max_; }
   /// Records published so far.
   Index emitted_records() const noexcept { return emitted_records_; }
-  /// Ticks rejected for a non-finite value or a wrong size.
+  /// Ticks refused by add() or take() (last_status() names the last reason).
   Index rejected_samples() const noexcept { return rejected_samples_; }
   /// Phases thrown away: interrupted by a jump or a reset(), or entered
   /// part-way (the first after construction, reset() or a jump).
@@ -275,6 +280,12 @@ class StrideDivider {
     v("ranges", self.ranges_, StateRule::unit);
     v("inputs", self.inputs_);
     v("completed_phase", self.completed_phase_, StateRule::phase_or_none);
+  }
+
+  bool reject(Status why) noexcept {
+    ++rejected_samples_;
+    last_status_ = why;
+    return false;
   }
 
   bool is_normal_advance(Index bin, Scalar phase) const noexcept {
