@@ -395,6 +395,38 @@ TEST_CASE("the CPG refuses any dt outside 0 < dt <= 1 s at once - no hang - no o
   CHECK(all_finite(cpg));
 }
 
+TEST_CASE("the CPG's setters refuse an angle beyond its bound - so every set-point stays finite", "[misuse][cpg]") {
+  HopfCpg cpg(HopfCpg::Params{});
+  const Snapshot before = snapshot(cpg);
+  const Scalar huge = 0.6 * std::numeric_limits<Scalar>::max();  // two of them overflow
+  const Scalar a = HopfCpg::kMaxAngle;
+  CHECK_FALSE(cpg.set_amplitudes(0, huge, 0.1));
+  CHECK_FALSE(cpg.set_amplitudes(0, 0.1, std::nextafter(a, 2 * a)));
+  CHECK_FALSE(cpg.set_offsets(0, -huge, 0.0));
+  CHECK_FALSE(cpg.set_offsets(-1, 0.0, 0.0));
+  CHECK(cpg.set_leg_boost(0, huge, 0.0) == Status::bad_value);
+  CHECK(cpg.set_leg_boost(0, 0.0, -std::nextafter(2 * a, 4 * a)) == Status::bad_value);
+  CHECK(cpg.set_stride_modulation(huge) == Status::bad_value);
+  CHECK(cpg.set_stride_modulation(std::nextafter(-a, -2 * a)) == Status::bad_value);
+  CHECK(snapshot(cpg) == before);
+  // Everything at its bound: |q| <= |offset| + (base + boost + modulation) r
+  // with r <= 10, i.e. <= 100 + 400 * 10 rad, for every tick.
+  for (Index leg = 0; leg < kLegCount; ++leg) {
+    REQUIRE(cpg.set_amplitudes(leg, a, a));
+    REQUIRE(cpg.set_offsets(leg, a, -a));
+    REQUIRE(ok(cpg.set_leg_boost(leg, 2 * a, 2 * a)));
+  }
+  REQUIRE(ok(cpg.set_stride_modulation(a)));
+  Vector q(8);
+  for (int t = 0; t < 2000; ++t) {
+    REQUIRE(ok(cpg.step(1e-3)));
+    REQUIRE(ok(cpg.joint_targets(q)));
+    REQUIRE(q.allFinite());
+    REQUIRE(q.cwiseAbs().maxCoeff() <= 100 + 400 * 10);
+  }
+  CHECK(cpg.invalid_state() == nullptr);  // a state the setters reach is one a file may hold
+}
+
 TEST_CASE("the reflex refuses a bad dt and changes nothing", "[misuse][cpg][reflex]") {
   StepOverReflex r(StepOverReflex::Params{});
   REQUIRE(r.arm_from_detection());
@@ -610,7 +642,10 @@ TEST_CASE("a re-sealed state file with a value no constructor accepts is refused
                         Edit{"cpg.z", -11.0, "cpg.z"}, Edit{"cpg.duty_factor_target", 0.0, "cpg.duty_factor_target"},
                         Edit{"cpg.phase_relation", 1.0, "cpg.phase_relation"}, Edit{"cpg.hip_amplitude", -0.1, "cpg.hip_amplitude"},
                         Edit{"detection.rate.confidence", 1.5, "detection.rate.confidence"}, Edit{"detection.gain.gains", 0.0, "detection.gain.gains"},
-                        Edit{"reflex.cooldown_left", -1.0, "reflex.cooldown_left"}}) {
+                        Edit{"reflex.cooldown_left", -1.0, "reflex.cooldown_left"},
+                        // Finite but beyond any joint: q = offset + amplitude x would overflow.
+                        Edit{"cpg.hip_offset", 1e308, "cpg.hip_offset"}, Edit{"cpg.hip_base", 1e308, "cpg.hip_base"},
+                        Edit{"cpg.modulation", -1e308, "cpg.modulation"}, Edit{"cpg.knee_boost", 1e308, "cpg.knee_boost"}}) {
     const std::size_t at = member_value_offset(good, e.member);
     REQUIRE(at != std::string::npos);
     const std::string before = state_bytes(target);

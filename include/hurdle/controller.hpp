@@ -250,8 +250,9 @@ class Controller {
     }
 
     // None of the calls below can fail: the bin is in [0, n_p), dt in (0,
-    // max_dt] with max_dt <= HopfCpg::kMaxDt, the modulation finite (k_bl
-    // finite, bl saturated, clamped) and targets_ of size 8.
+    // max_dt] with max_dt <= HopfCpg::kMaxDt, the modulation within
+    // +-kMaxAngle (clamped), a boost within +-2 kMaxAngle (the reflex's
+    // <= kMaxAngle, less the modulation) and targets_ of size 8.
     (void)detail::status_of([&] { return map_.integrate(bin, in.dt); });
     // CPG: k_bl bl on every leg's hip amplitude (Eq. 3.30).
     const Scalar modulation = stride_modulation();
@@ -300,9 +301,10 @@ class Controller {
   Cpg& cpg() noexcept { return cpg_; }
   const StepOverReflex& reflex() const noexcept { return reflex_; }
   StepOverReflex& reflex() noexcept { return reflex_; }
-  /// k_bl bl clamped to +-max_stride_modulation: the hip amplitude change applied now, rad.
+  /// k_bl bl clamped to +-max_stride_modulation and to +-HopfCpg::kMaxAngle
+  /// (100 rad, what the CPG accepts): the hip amplitude change applied now, rad.
   Scalar stride_modulation() const noexcept {
-    const Scalar limit = params_.max_stride_modulation;
+    const Scalar limit = std::min(params_.max_stride_modulation, HopfCpg::kMaxAngle);
     return std::clamp(params_.stride_gain * map_.output(), -limit, limit);
   }
 

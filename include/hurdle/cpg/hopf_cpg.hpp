@@ -73,6 +73,11 @@ class HopfCpg {
   using Vector4 = Eigen::Matrix<Scalar, 4, 1>;
 
   static constexpr const char* name = "HopfCpg";
+  /// Largest |amplitude|, |offset| and |modulation| (rad) a parameter or
+  /// setter may give, and twice it for a boost: no joint swings through 16
+  /// turns, and with |x|, |z| <= 10 every set-point stays finite
+  /// (|q| <= 100 + 400 * 10), so finite inputs never give a non-finite q.
+  static constexpr Scalar kMaxAngle = 100.0;
 
   /// Configuration (visit_params says what each field is).
   struct Params {
@@ -131,11 +136,14 @@ class HopfCpg {
         p.knee_smoothing);
       v(ParamInfo{"reference_leg", "", "the leg whose stride stride_phase() reports", "", Bounds::from_below(0, 4)},
         p.reference_leg);
-      v(ParamInfo{"hip_amplitude", "A_hip", "hip-swing amplitude per leg", "rad", Bounds::at_least(0)},
+      v(ParamInfo{"hip_amplitude", "A_hip", "hip-swing amplitude per leg", "rad", Bounds::in(0, kMaxAngle)},
         p.hip_amplitude);
-      v(ParamInfo{"hip_offset", "O_hip", "hip offset per leg", "rad", Bounds::any()}, p.hip_offset);
-      v(ParamInfo{"knee_amplitude", "A_knee", "knee amplitude per leg", "rad", Bounds::at_least(0)}, p.knee_amplitude);
-      v(ParamInfo{"knee_offset", "O_knee", "knee offset per leg", "rad", Bounds::any()}, p.knee_offset);
+      v(ParamInfo{"hip_offset", "O_hip", "hip offset per leg", "rad", Bounds::in(-kMaxAngle, kMaxAngle)},
+        p.hip_offset);
+      v(ParamInfo{"knee_amplitude", "A_knee", "knee amplitude per leg", "rad", Bounds::in(0, kMaxAngle)},
+        p.knee_amplitude);
+      v(ParamInfo{"knee_offset", "O_knee", "knee offset per leg", "rad", Bounds::in(-kMaxAngle, kMaxAngle)},
+        p.knee_offset);
       v(ParamInfo{"hip_sign", "s", "+1 or -1 per leg, so that stance sweeps backwards", "", Bounds::in(-1, 1)},
         p.hip_sign);
     }
@@ -244,37 +252,39 @@ class HopfCpg {
   }
 
   /// Adds a (rad) to the hip-swing amplitude of every leg (k_bl · bl); filtered with τ_a.
-  /// @return bad_value, keeping the previous one, for a non-finite a.
+  /// @return bad_value, keeping the previous one, unless |a| <= kMaxAngle.
   [[nodiscard]] Status set_stride_modulation(Scalar a) noexcept {
-    if (!std::isfinite(a)) return Status::bad_value;
+    if (!(std::abs(a) <= kMaxAngle)) return Status::bad_value;
     modulation_ = a;
     return Status::ok;
   }
 
   /// Extra hip-swing and knee amplitude (rad) of one leg (the step-over
   /// reflex); replaces the previous boost of that leg; filtered with τ_a.
-  /// @return bad_phase for a leg outside [0, 4), bad_value for a non-finite
-  ///         amplitude, changing nothing; else ok.
+  /// @return bad_phase for a leg outside [0, 4), bad_value for an amplitude
+  ///         not within +-2 kMaxAngle, changing nothing; else ok.
   [[nodiscard]] Status set_leg_boost(Index leg, Scalar hip, Scalar knee) noexcept {
     if (leg < 0 || leg >= kLegCount) return Status::bad_phase;
-    if (!std::isfinite(hip) || !std::isfinite(knee)) return Status::bad_value;
+    if (!(std::abs(hip) <= 2 * kMaxAngle) || !(std::abs(knee) <= 2 * kMaxAngle)) return Status::bad_value;
     hip_boost_(leg) = hip;
     knee_boost_(leg) = knee;
     return Status::ok;
   }
 
-  /// Base hip and knee amplitudes of one leg (rad, >= 0); false (and no change) if invalid.
+  /// Base hip and knee amplitudes of one leg (rad, in [0, kMaxAngle]); false
+  /// (and no change) for a leg outside [0, 4) or an amplitude outside.
   [[nodiscard]] bool set_amplitudes(Index leg, Scalar hip, Scalar knee) noexcept {
-    if (leg < 0 || leg >= kLegCount || !(hip >= 0) || !(knee >= 0) || !std::isfinite(hip) || !std::isfinite(knee))
+    if (leg < 0 || leg >= kLegCount || !(hip >= 0 && hip <= kMaxAngle) || !(knee >= 0 && knee <= kMaxAngle))
       return false;
     hip_base_(leg) = hip;
     knee_base_(leg) = knee;
     return true;
   }
 
-  /// Hip and knee offsets of one leg (rad); false (and no change) if invalid.
+  /// Hip and knee offsets of one leg (rad, within +-kMaxAngle); false (and
+  /// no change) for a leg outside [0, 4) or an offset outside.
   [[nodiscard]] bool set_offsets(Index leg, Scalar hip, Scalar knee) noexcept {
-    if (leg < 0 || leg >= kLegCount || !std::isfinite(hip) || !std::isfinite(knee)) return false;
+    if (leg < 0 || leg >= kLegCount || !(std::abs(hip) <= kMaxAngle) || !(std::abs(knee) <= kMaxAngle)) return false;
     hip_offset_target_(leg) = hip;
     knee_offset_target_(leg) = knee;
     return true;
@@ -308,14 +318,25 @@ class HopfCpg {
   /// state written through visit_state (a loaded file), so that a value no
   /// constructor would accept is refused like a bad parameter.
   const char* invalid_state() const noexcept {
+    // The ranges the parameters and setters keep them in; an amplitude in
+    // effect filters towards base + boost + modulation, at most 4 kMaxAngle.
+    const auto within = [](Scalar v, Scalar lo, Scalar hi) { return v >= lo && v <= hi; };
+    constexpr Scalar a = kMaxAngle;
     for (Index i = 0; i < kLegCount; ++i) {
       if (!(std::abs(x_(i)) <= kMaxLoadedRadius)) return "cpg.x (|x| <= 10)";
       if (!(std::abs(z_(i)) <= kMaxLoadedRadius)) return "cpg.z (|z| <= 10)";
-      if (!(hip_amp_(i) >= 0) || !std::isfinite(hip_amp_(i))) return "cpg.hip_amplitude (>= 0, finite)";
-      if (!(knee_amp_(i) >= 0) || !std::isfinite(knee_amp_(i))) return "cpg.knee_amplitude (>= 0, finite)";
-      if (!(hip_base_(i) >= 0) || !std::isfinite(hip_base_(i))) return "cpg.hip_base (>= 0, finite)";
-      if (!(knee_base_(i) >= 0) || !std::isfinite(knee_base_(i))) return "cpg.knee_base (>= 0, finite)";
+      if (!within(hip_amp_(i), 0, 4 * a)) return "cpg.hip_amplitude (in [0, 400] rad)";
+      if (!within(knee_amp_(i), 0, 4 * a)) return "cpg.knee_amplitude (in [0, 400] rad)";
+      if (!within(hip_base_(i), 0, a)) return "cpg.hip_base (in [0, 100] rad)";
+      if (!within(knee_base_(i), 0, a)) return "cpg.knee_base (in [0, 100] rad)";
+      if (!within(hip_off_(i), -a, a)) return "cpg.hip_offset (in [-100, 100] rad)";
+      if (!within(knee_off_(i), -a, a)) return "cpg.knee_offset (in [-100, 100] rad)";
+      if (!within(hip_offset_target_(i), -a, a)) return "cpg.hip_offset_target (in [-100, 100] rad)";
+      if (!within(knee_offset_target_(i), -a, a)) return "cpg.knee_offset_target (in [-100, 100] rad)";
+      if (!within(hip_boost_(i), -2 * a, 2 * a)) return "cpg.hip_boost (in [-200, 200] rad)";
+      if (!within(knee_boost_(i), -2 * a, 2 * a)) return "cpg.knee_boost (in [-200, 200] rad)";
     }
+    if (!within(modulation_, -a, a)) return "cpg.modulation (in [-100, 100] rad)";
     Scalar st = 0;
     Scalar sw = 0;
     const auto period_ok = [&](Scalar t) { return t > 0 && std::isfinite(t) && p_.max_substep <= t / 20; };

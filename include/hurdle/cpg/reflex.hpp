@@ -91,9 +91,10 @@ class StepOverReflex {
         p.leg);
       v(ParamInfo{"distance_factor", "k", "arming distance in stride lengths, k L (1.3)", "", Bounds::above(0)},
         p.distance_factor);
-      v(ParamInfo{"hip_boost", "k_rs", "extra hip-swing amplitude in the reflex swing", "rad", Bounds::at_least(0)},
+      // At most HopfCpg::kMaxAngle, the largest amplitude the CPG accepts.
+      v(ParamInfo{"hip_boost", "k_rs", "extra hip-swing amplitude in the reflex swing", "rad", Bounds::in(0, 100)},
         p.hip_boost);
-      v(ParamInfo{"knee_boost", "k_rk", "extra knee amplitude in the reflex swing", "rad", Bounds::at_least(0)},
+      v(ParamInfo{"knee_boost", "k_rk", "extra knee amplitude in the reflex swing", "rad", Bounds::in(0, 100)},
         p.knee_boost);
       v(ParamInfo{"cooldown", "", "time after the reflex swing during which no trigger is accepted", "s",
                   Bounds::at_least(0)},
