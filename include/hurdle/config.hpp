@@ -15,6 +15,16 @@
 #define HURDLE_ASSERT(cond) assert(cond)
 #endif
 
+/// On a per-phase update: every call inside it is inlined. GCC otherwise
+/// stops inlining the layers' small kernels into the stage once their
+/// checks make them a few instructions longer, and the calls, not the
+/// checks, cost 10-20 % of the update (bench/README.md).
+#if defined(__GNUC__) || defined(__clang__)
+#define HURDLE_FLATTEN __attribute__((flatten))
+#else
+#define HURDLE_FLATTEN
+#endif
+
 /// 1 when C++20 concepts are available: every policy trait is then also
 /// exported as a `concept` of the same meaning.
 #if defined(__cpp_concepts) && __cpp_concepts >= 201907L && __cplusplus >= 202002L

@@ -122,7 +122,7 @@ class DetectionStage {
   /// value on each call; see DetectionStatus for what a refusal keeps.
   /// The prediction comes before observe(): h uses the weights only, and
   /// a non-finite error is then refused before any layer has changed.
-  [[nodiscard]] DetectionStatus update(Index j, ConstVectorView u, ConstVectorView y) noexcept {
+  [[nodiscard]] HURDLE_FLATTEN DetectionStatus update(Index j, ConstVectorView u, ConstVectorView y) noexcept {
     if (!detail::valid_phase(shape_, j)) return DetectionStatus::bad_phase;
     if (u.size() != shape_.inputs() || y.size() != shape_.sensors) return DetectionStatus::bad_size;
     if (!detail::all_finite(u)) return DetectionStatus::rejected_sample;

@@ -7,6 +7,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "hurdle/config.hpp"
 
@@ -84,7 +85,11 @@ void require(bool ok, const char* where, const char* name, const char* bound, co
   }
 }
 /// True if j is a phase of the shape: the check every per-phase call makes.
-constexpr bool valid_phase(const GridShape& shape, Index j) noexcept { return j >= 0 && j < shape.phases; }
+/// One unsigned compare (n_p >= 1, and a negative j wraps above it), not two.
+constexpr bool valid_phase(const GridShape& shape, Index j) noexcept {
+  using Unsigned = std::make_unsigned_t<Index>;
+  return static_cast<Unsigned>(j) < static_cast<Unsigned>(shape.phases);
+}
 inline void check_shape(const GridShape& shape, const char* where) {
   require(shape.sensors >= 1, where, "sensors (n_s)", ">= 1", shape.sensors);
   require(shape.phases >= 1, where, "phases (n_p)", ">= 1", shape.phases);
