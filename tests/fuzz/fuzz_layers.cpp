@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 /// @file
-/// libFuzzer harness: fuzzed calls straight into the layers a user may compose, DetectionStage::update, each predictor and the map.
+/// libFuzzer harness: fuzzed calls straight into the layers a user may compose: the detection stage, each predictor, the map, the raw layer and the CPG.
 //
 // The first byte picks the target: a DetectionStage over Lms, Nlms, Newton or
 // Rls (with ConfidenceRate/GaussianGain or ConstantRate/ConfidenceGain), one
 // of the four predictors called directly (observe, predict, learn in any
-// order), or the StmMap (set_novelty, integrate, learn). Then a stream of
+// order), the StmMap (set_novelty, integrate, learn), the StrideDivider
+// (add, take) or the HopfCpg (step, joint_targets, setters). Then a stream of
 // calls whose phase index (-1, n_p, in range), vector sizes (short, long,
 // empty, right) and values (finite, huge, NaN, +-Inf) come from the input.
 // Checks: a call answers ok or a refusal; a refusal leaves every visit_state
@@ -86,8 +87,10 @@ class Bytes {
 
 struct Snapshot {
   std::vector<double> values;
+  const char* skip = nullptr;  // a member a refusal is meant to change (a counter)
   template <class T>
-  void operator()(const char*, const T& m, hurdle::StateRule = hurdle::StateRule::finite) {
+  void operator()(const char* name, const T& m, hurdle::StateRule = hurdle::StateRule::finite) {
+    if (skip && std::strcmp(name, skip) == 0) return;
     if constexpr (std::is_arithmetic_v<T> || std::is_enum_v<T>) {
       values.push_back(static_cast<double>(m));
     } else {
@@ -113,8 +116,9 @@ struct const_visitable<T, std::void_t<decltype(std::declval<const T&>().visit_st
 
 /// Visits a const object where it can; StmMap's visit_state is non-const only (a copy is visited).
 template <class T>
-Snapshot snapshot(const T& obj) {
+Snapshot snapshot(const T& obj, const char* skip = nullptr) {
   Snapshot s;
+  s.skip = skip;
   s.values.reserve(512);
   if constexpr (const_visitable<T>::value) {
     obj.visit_state(s);
@@ -231,11 +235,71 @@ void fuzz_map(Bytes& in) {
   }
 }
 
+/// The raw layer: a refused tick changes nothing but rejected_samples (+1).
+void fuzz_raw(Bytes& in) {
+  const GridShape shape = shape_from(in);
+  StrideDivider::Params params;
+  if (in.u8() % 2 == 1) {
+    params.range_scaling = StrideDivider::RangeScaling::configured_max;
+    params.range_max = Vector::Constant(shape.sensors, 0.5 + in.u8());
+  }
+  StrideDivider raw(shape, params);
+  for (int calls = 0; calls < 256 && !in.empty(); ++calls) {
+    const std::uint8_t op = in.u8();
+    // Mostly a stride walked forward, sometimes a fuzzed phase.
+    const Scalar phase = op < 128 ? static_cast<Scalar>(calls % 64) / 64.0 : in.value();
+    const Vector f = in.vector(in.size(shape.features), false);
+    const Vector r = in.vector(in.size(shape.sensors), false).cwiseAbs();
+    const Snapshot before = snapshot(raw, "rejected_samples");
+    const Index rejected = raw.rejected_samples();
+    const Index published = raw.emitted_records();
+    const bool took = op % 2 == 0 ? raw.add(phase, f, r) : raw.take(in.phase(shape.phases), phase, f, r);
+    const bool refused = raw.last_status() != Status::ok;
+    if (refused && (took || raw.rejected_samples() != rejected + 1)) fail("raw refusal not counted");
+    if (!refused && raw.rejected_samples() != rejected) fail("raw tick counted as refused");
+    if (took != (raw.emitted_records() == published + 1)) fail("raw publish not counted");
+    if (took && !((raw.ranges().array() >= 0).all() && (raw.ranges().array() <= 1).all()))
+      fail("raw record ranges outside [0, 1]");
+    check(raw, before, false, "");
+    if (refused && !snapshot(raw, "rejected_samples").same(before)) fail("raw refusal changed state");
+  }
+}
+
+/// The CPG: refused setters and steps change nothing; set-points stay finite.
+void fuzz_cpg(Bytes& in) {
+  HopfCpg cpg(HopfCpg::Params{});
+  for (int calls = 0; calls < 64 && !in.empty(); ++calls) {
+    const std::uint8_t op = in.u8() % 7;
+    const Snapshot before = snapshot(cpg);
+    const Index leg = in.phase(kLegCount);
+    bool refused = false;
+    switch (op) {
+      // Mostly ticks of 1-20 ms; a fuzzed dt of up to 1 s is 1000 sub-steps, so rarer.
+      case 0: refused = cpg.step(in.u8() < 240 ? 1e-3 * (1 + in.u8() % 20) : in.value()) != Status::ok; break;
+      case 1: refused = cpg.set_stride_modulation(in.value()) != Status::ok; break;
+      case 2: refused = cpg.set_leg_boost(leg, in.value(), in.value()) != Status::ok; break;
+      case 3: refused = !cpg.set_amplitudes(leg, std::abs(in.value()), std::abs(in.value())); break;
+      case 4: refused = !cpg.set_offsets(leg, in.value(), in.value()); break;
+      case 5: refused = !cpg.set_period(0.2 + std::abs(in.value())); break;
+      default: refused = !cpg.set_gait(Gait{in.value(), in.value()}); break;
+    }
+    check(cpg, before, refused, "cpg refusal changed state");
+    Vector q(in.size(2 * kLegCount));
+    const Status s = cpg.joint_targets(q);
+    if ((s == Status::ok) != (q.size() == 2 * kLegCount)) fail("joint_targets size check");
+    if (s == Status::ok && !q.allFinite()) fail("non-finite set-point");
+    if (const char* bad = cpg.invalid_state()) {
+      std::fprintf(stderr, "  %s\n", bad);
+      fail("the CPG reached a state a file may not hold");
+    }
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Bytes in(data, size);
-  switch (in.u8() % 13) {
+  switch (in.u8() % 15) {
     case 0: fuzz_stage<DetectionStage<Lms, ConfidenceRate, GaussianGain>>(in); break;
     case 1: fuzz_stage<DetectionStage<Nlms, ConfidenceRate, GaussianGain>>(in); break;
     case 2: fuzz_stage<DetectionStage<Newton, ConfidenceRate, GaussianGain>>(in); break;
@@ -247,6 +311,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 8: fuzz_predictor<Nlms>(in); break;
     case 9: fuzz_predictor<Newton>(in); break;
     case 10: fuzz_predictor<Rls>(in); break;
+    case 13: fuzz_raw(in); break;
+    case 14: fuzz_cpg(in); break;
     default: fuzz_map(in); break;
   }
   return 0;

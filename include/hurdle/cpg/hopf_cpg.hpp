@@ -301,9 +301,15 @@ class HopfCpg {
   }
 
   /// Changes the stride period T (s, > 0) at run time, filtered with τ_g.
-  /// False if invalid or if it would make max_substep exceed T/20.
+  /// False if invalid, if it would make max_substep exceed T/20, or if the
+  /// target gait's rates would not be positive at T (a duty factor at the
+  /// edge set_gait allows, where rounding decides the sign).
   [[nodiscard]] bool set_period(Scalar period) noexcept {
-    if (!(period > 0) || !std::isfinite(period) || p_.max_substep > period / 20) return false;
+    Scalar st = 0;
+    Scalar sw = 0;
+    if (!(period > 0) || !std::isfinite(period) || p_.max_substep > period / 20 ||
+        !network_.rates(gait_target_.duty_factor, period, st, sw))
+      return false;
     period_target_ = period;
     return true;
   }
