@@ -38,7 +38,9 @@ enum class TickStatus {
   rejected_sample,  ///< a non-finite feature or range: not learned from, counted; the CPG still ran
   bad_dt,           ///< dt <= 0, non-finite or > Params::max_dt: nothing advanced, set-points held
   bad_size,         ///< features, ranges or set-point vector of the wrong size: nothing advanced
-  out_of_range,     ///< a finite range or feature outside Params' limits: not learned from, counted; the CPG still ran
+  /// A finite range or feature outside Params' limits (or, with limits near
+  /// DBL_MAX, one whose phase sum would overflow): not learned from, counted; the CPG still ran.
+  out_of_range,
   /// A phase completed and the detection stage refused it (TickResult::detection
   /// says why): not learned from, counted in refused_phases(); the CPG still ran.
   refused_phase,
@@ -179,8 +181,8 @@ class Controller {
       v(ParamInfo{"stride_length", "L", "the usual stride length, when a tick gives none", "m", Bounds::above(0)},
         p.stride_length);
       v(ParamInfo{"max_dt", "", "the longest accepted tick", "s", Bounds::above_up_to(0, 1)}, p.max_dt);
-      v(ParamInfo{"min_range", "", "ranges below are out of range, < max_range", "sensor unit",
-                  Bounds::any().or_infinite()},
+      v(ParamInfo{"min_range", "", "ranges below are out of range, < max_range; ranges are distances", "sensor unit",
+                  Bounds::at_least(0)},
         p.min_range);
       v(ParamInfo{"max_range", "", "ranges above are out of range", "sensor unit", Bounds::any().or_infinite()},
         p.max_range);
@@ -227,8 +229,14 @@ class Controller {
     // Raw layer: the tick's stride phase bin, which the map integrates too.
     const Scalar phase = cpg_.stride_phase();
     const Index bin = raw_.bin_of(phase);
+    const bool published = result.status == TickStatus::ok && raw_.take(bin, phase, features, ranges);
+    if (result.status == TickStatus::ok && !published && raw_.last_status() != Status::ok) {
+      // Values within the limits whose phase sum would overflow (limits near DBL_MAX).
+      ++out_of_range_samples_;
+      result.status = TickStatus::out_of_range;
+    }
     const bool sample_ok = result.status == TickStatus::ok;
-    if (sample_ok && raw_.take(bin, phase, features, ranges)) {
+    if (published) {
       // Detection of the phase just completed, then the map's input |o_j| (Eq. 3.24).
       const Index j = raw_.completed_phase();
       result.completed_phase = j;
@@ -253,8 +261,9 @@ class Controller {
     }
 
     // None of the calls below can fail: the bin is in [0, n_p), dt in (0,
-    // max_dt] with max_dt <= HopfCpg::kMaxDt, the modulation finite (k_bl
-    // finite, bl saturated, clamped) and targets_ of size 8.
+    // max_dt] with max_dt <= HopfCpg::kMaxDt, the modulation within
+    // +-kMaxAngle (clamped), a boost within +-2 kMaxAngle (the reflex's
+    // <= kMaxAngle, less the modulation) and targets_ of size 8.
     (void)detail::status_of([&] { return map_.integrate(bin, in.dt); });
     // CPG: k_bl bl on every leg's hip amplitude (Eq. 3.30).
     const Scalar modulation = stride_modulation();
@@ -304,9 +313,10 @@ class Controller {
   /// For a calibration after construction (ObstacleTracker::set_paw_offset).
   ObstacleTracker& obstacle_tracker() noexcept { return tracker_; }
   StepOverReflex& reflex() noexcept { return reflex_; }
-  /// k_bl bl clamped to +-max_stride_modulation: the hip amplitude change applied now, rad.
+  /// k_bl bl clamped to +-max_stride_modulation and to +-HopfCpg::kMaxAngle
+  /// (100 rad, what the CPG accepts): the hip amplitude change applied now, rad.
   Scalar stride_modulation() const noexcept {
-    const Scalar limit = params_.max_stride_modulation;
+    const Scalar limit = std::min(params_.max_stride_modulation, HopfCpg::kMaxAngle);
     return std::clamp(params_.stride_gain * map_.output(), -limit, limit);
   }
 
