@@ -24,10 +24,10 @@ namespace hurdle {
 ///   walked by each phase may be given (set_stride_profile, e.g. measured on
 ///   a calibration walk); by default it is uniform.
 /// - A detection (o_i < 0: nearer than predicted) on sensor i whose mean
-///   raw range in the phase was r_i puts the obstacle at
-///   z = s̄ + a_i r_i (s̄ the phase's mean walked distance), a_i = `reach[i]` the sensor's horizontal distance per
-///   range unit (the sine of its angle from the vertical times the length of
-///   one unit). The position p is the inverse-variance mean of the detections
+///   raw range in the phase was r_i puts the obstacle at z = s̄ + a_i r_i,
+///   s̄ the phase's mean walked distance and a_i = `reach[i]` the sensor's
+///   horizontal distance per range unit (the sine of its angle from the
+///   vertical times the length of one unit). The position p is the inverse-variance mean of the detections
 ///   (a one-dimensional Kalman filter of a target at rest): a detection's
 ///   variance is (σ_r a_i r_i)² + σ_0², and p's grows by q per unit walked
 ///   (odometry drift). A detection more than `gate` standard deviations from
