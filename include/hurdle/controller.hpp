@@ -257,7 +257,7 @@ class Controller {
     const Scalar stride = std::isfinite(in.stride_length) ? in.stride_length : params_.stride_length;
     if (tracker_.enabled()) {
       if (sample_ok) (void)tracker_.take_ranges(ranges);
-      if (stride > 0) (void)tracker_.advance(phase, stride);
+      (void)tracker_.advance(phase, stride);  // an L not > 0 is refused there
     }
 
     // None of the calls below can fail: the bin is in [0, n_p), dt in (0,

@@ -336,11 +336,11 @@ class Corridor {
   }
 
   void track_stride() {
+    double yaw, pitch, roll;
+    w_.robot().attitude(yaw, pitch, roll);
     // The fore-right paw's distance behind the range sensors at its lift-offs, along the heading.
     const bool swing = b_.in_swing(kRightFore);
     if (swing && !was_swing_) {
-      double yaw, pitch, roll;
-      w_.robot().attitude(yaw, pitch, roll);
       const auto& o = w_.range().origin();
       double paw[3];
       w_.robot().paw_position(kRightFore, paw);
@@ -352,8 +352,6 @@ class Corridor {
     const double phase = b_.stride_phase();
     const dReal* p = dBodyGetPosition(w_.robot().torso());
     {
-      double yaw, pitch, roll;
-      w_.robot().attitude(yaw, pitch, roll);
       const int bin = std::clamp(static_cast<int>(phase * kProfileBins), 0, kProfileBins - 1);
       bin_walked_[bin] += (p[0] - last_torso_[0]) * std::cos(yaw) + (p[1] - last_torso_[1]) * std::sin(yaw);
       last_torso_ = {p[0], p[1]};
@@ -361,8 +359,6 @@ class Corridor {
     stride_reflex_ = stride_reflex_ || b_.reflex_active();
     if (phase + 0.5 < last_phase_) {  // wrapped: the reference leg touched down
       if (have_start_) {
-        double yaw, pitch, roll;
-        w_.robot().attitude(yaw, pitch, roll);
         StrideRecord s;
         s.time = w_.time();
         s.length = (p[0] - start_[0]) * std::cos(yaw) + (p[1] - start_[1]) * std::sin(yaw);
