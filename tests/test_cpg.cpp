@@ -24,6 +24,7 @@
 namespace {
 
 using hurdle::Gait;
+using hurdle::Status;
 using hurdle::HopfCpg;
 using hurdle::Index;
 using hurdle::Scalar;
@@ -496,13 +497,13 @@ TEST_CASE("gait switch and amplitude step move no set-point more than the stated
     q_prev = q;
   };
   SECTION("walk to trot and back") {
-    REQUIRE(cpg.set_gait(Gait::trot()));
+    REQUIRE(cpg.set_gait(Gait::trot()) == Status::ok);
     for (int n = 0; n < 8000; ++n) check_tick(0, 0);
     CHECK(cpg.gait().duty_factor == hurdle_test::Approx(0.5).margin(1e-4));
     CHECK(cpg.gait().phase_relation == hurdle_test::Approx(0.5).margin(1e-4));
     // Now trotting: diagonal legs in phase.
     CHECK(std::abs(cpg.z()(0) - cpg.z()(3)) < 0.02);
-    REQUIRE(cpg.set_gait(Gait::walk()));
+    REQUIRE(cpg.set_gait(Gait::walk()) == Status::ok);
     for (int n = 0; n < 8000; ++n) check_tick(0, 0);
     CHECK(cpg.gait().duty_factor == hurdle_test::Approx(0.75).margin(1e-4));
     CHECK(cpg.gait().phase_relation == hurdle_test::Approx(0.75).margin(1e-4));
@@ -549,14 +550,14 @@ TEST_CASE("an unfiltered amplitude step would break the bound: tau_a is what kee
 
 TEST_CASE("run-time setters validate and filter", "[cpg][hopf]") {
   HopfCpg cpg(params_for(Gait::walk()));
-  CHECK_FALSE(cpg.set_gait(Gait{1.0, 0.5}));
-  CHECK_FALSE(cpg.set_gait(Gait{0.5, 1.5}));
+  CHECK(cpg.set_gait(Gait{1.0, 0.5}) == Status::bad_value);
+  CHECK(cpg.set_gait(Gait{0.5, 1.5}) == Status::bad_value);
   CHECK(cpg.target_gait() == Gait::walk());
-  CHECK_FALSE(cpg.set_period(0));
-  CHECK_FALSE(cpg.set_period(0.01));  // max_substep 1 ms would exceed T/20
-  CHECK_FALSE(cpg.set_amplitudes(0, -0.1, 0.2));
-  CHECK_FALSE(cpg.set_amplitudes(4, 0.1, 0.2));
-  REQUIRE(cpg.set_period(0.8));
+  CHECK(cpg.set_period(0) == Status::bad_value);
+  CHECK(cpg.set_period(0.01) == Status::bad_value);  // max_substep 1 ms would exceed T/20
+  CHECK(cpg.set_amplitudes(0, -0.1, 0.2) == Status::bad_value);
+  CHECK(cpg.set_amplitudes(4, 0.1, 0.2) == Status::bad_phase);
+  REQUIRE(cpg.set_period(0.8) == Status::ok);
   // First-order filter with τ_g = 0.5 s: after 0.5 s the period has moved 1 − e^{−1} of the way.
   for (int n = 0; n < 500; ++n) REQUIRE(hurdle_test::ok(cpg.step(1e-3)));
   CHECK(cpg.period() == hurdle_test::Approx(1.0 - 0.2 * (1 - std::exp(-1.0))).epsilon(1e-9));
@@ -797,8 +798,8 @@ TEST_CASE("HopfNetwork, the system alone, equals the atan2 and sin formula at ev
     const Scalar h = c.dt / std::ceil(c.dt / c.p.max_substep);
     for (long n = 0; n < ticks; ++n) {
       // A walk -> trot -> walk switch moves beta_d, phi and the lags every tick.
-      if (n == ticks / 4) REQUIRE(cpg.set_gait(Gait::trot()));
-      if (n == ticks / 2) REQUIRE(cpg.set_gait(c.p.gait));
+      if (n == ticks / 4) REQUIRE(cpg.set_gait(Gait::trot()) == Status::ok);
+      if (n == ticks / 2) REQUIRE(cpg.set_gait(c.p.gait) == Status::ok);
       REQUIRE(hurdle_test::ok(cpg.step(c.dt)));
       ref.duty_in_effect = cpg.gait().duty_factor;
       ref.period_in_effect = cpg.period();
@@ -836,8 +837,8 @@ TEST_CASE("HopfCpg::step is RK4 sub-steps of the network: 20 s of the reference 
   Vector4 rz = cpg.z();
   Scalar drift = 0;
   for (long n = 0; n < 20000; ++n) {
-    if (n == 5000) REQUIRE(cpg.set_gait(Gait::trot()));
-    if (n == 10000) REQUIRE(cpg.set_gait(Gait::walk()));
+    if (n == 5000) REQUIRE(cpg.set_gait(Gait::trot()) == Status::ok);
+    if (n == 10000) REQUIRE(cpg.set_gait(Gait::walk()) == Status::ok);
     REQUIRE(hurdle_test::ok(cpg.step(1e-3)));
     ref.duty_in_effect = cpg.gait().duty_factor;
     ref.period_in_effect = cpg.period();

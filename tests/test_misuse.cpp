@@ -400,10 +400,10 @@ TEST_CASE("the CPG's setters refuse an angle beyond its bound - so every set-poi
   const Snapshot before = snapshot(cpg);
   const Scalar huge = 0.6 * std::numeric_limits<Scalar>::max();  // two of them overflow
   const Scalar a = HopfCpg::kMaxAngle;
-  CHECK_FALSE(cpg.set_amplitudes(0, huge, 0.1));
-  CHECK_FALSE(cpg.set_amplitudes(0, 0.1, std::nextafter(a, 2 * a)));
-  CHECK_FALSE(cpg.set_offsets(0, -huge, 0.0));
-  CHECK_FALSE(cpg.set_offsets(-1, 0.0, 0.0));
+  CHECK(cpg.set_amplitudes(0, huge, 0.1) == Status::bad_value);
+  CHECK(cpg.set_amplitudes(0, 0.1, std::nextafter(a, 2 * a)) == Status::bad_value);
+  CHECK(cpg.set_offsets(0, -huge, 0.0) == Status::bad_value);
+  CHECK(cpg.set_offsets(-1, 0.0, 0.0) == Status::bad_phase);
   CHECK(cpg.set_leg_boost(0, huge, 0.0) == Status::bad_value);
   CHECK(cpg.set_leg_boost(0, 0.0, -std::nextafter(2 * a, 4 * a)) == Status::bad_value);
   CHECK(cpg.set_stride_modulation(huge) == Status::bad_value);
@@ -412,8 +412,8 @@ TEST_CASE("the CPG's setters refuse an angle beyond its bound - so every set-poi
   // Everything at its bound: |q| <= |offset| + (base + boost + modulation) r
   // with r <= 10, i.e. <= 100 + 400 * 10 rad, for every tick.
   for (Index leg = 0; leg < kLegCount; ++leg) {
-    REQUIRE(cpg.set_amplitudes(leg, a, a));
-    REQUIRE(cpg.set_offsets(leg, a, -a));
+    REQUIRE(cpg.set_amplitudes(leg, a, a) == Status::ok);
+    REQUIRE(cpg.set_offsets(leg, a, -a) == Status::ok);
     REQUIRE(ok(cpg.set_leg_boost(leg, 2 * a, 2 * a)));
   }
   REQUIRE(ok(cpg.set_stride_modulation(a)));

@@ -340,7 +340,7 @@ StreamRun run_stream(const Options& o, const StreamPlan& plan, std::vector<std::
   auto on_new_stride = [&](int k) {
     if (plan.gait) {
       if (const char* g = plan.gait(k); g != nullptr && obs.gait != g) {
-        if (!brain.inner().controller().cpg().set_gait(gait_named(g))) throw std::runtime_error("set_gait");
+        if (brain.inner().controller().cpg().set_gait(gait_named(g)) != hurdle::Status::ok) throw std::runtime_error("set_gait");
         obs.gait = g;
         run.switches.emplace_back(k, g);
         if (o.progress) err << "  stride " << k << ": gait -> " << g << "\n";

@@ -278,10 +278,10 @@ void fuzz_cpg(Bytes& in) {
       case 0: refused = cpg.step(in.u8() < 240 ? 1e-3 * (1 + in.u8() % 20) : in.value()) != Status::ok; break;
       case 1: refused = cpg.set_stride_modulation(in.value()) != Status::ok; break;
       case 2: refused = cpg.set_leg_boost(leg, in.value(), in.value()) != Status::ok; break;
-      case 3: refused = !cpg.set_amplitudes(leg, std::abs(in.value()), std::abs(in.value())); break;
-      case 4: refused = !cpg.set_offsets(leg, in.value(), in.value()); break;
-      case 5: refused = !cpg.set_period(0.2 + std::abs(in.value())); break;
-      default: refused = !cpg.set_gait(Gait{in.value(), in.value()}); break;
+      case 3: refused = cpg.set_amplitudes(leg, std::abs(in.value()), std::abs(in.value())) != Status::ok; break;
+      case 4: refused = cpg.set_offsets(leg, in.value(), in.value()) != Status::ok; break;
+      case 5: refused = cpg.set_period(0.2 + std::abs(in.value())) != Status::ok; break;
+      default: refused = cpg.set_gait(Gait{in.value(), in.value()}) != Status::ok; break;
     }
     check(cpg, before, refused, "cpg refusal changed state");
     Vector q(in.size(2 * kLegCount));

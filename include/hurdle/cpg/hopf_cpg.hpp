@@ -271,47 +271,50 @@ class HopfCpg {
     return Status::ok;
   }
 
-  /// Base hip and knee amplitudes of one leg (rad, in [0, kMaxAngle]); false
-  /// (and no change) for a leg outside [0, 4) or an amplitude outside.
-  [[nodiscard]] bool set_amplitudes(Index leg, Scalar hip, Scalar knee) noexcept {
-    if (leg < 0 || leg >= kLegCount || !(hip >= 0 && hip <= kMaxAngle) || !(knee >= 0 && knee <= kMaxAngle))
-      return false;
+  /// Base hip and knee amplitudes of one leg (rad, in [0, kMaxAngle]);
+  /// bad_phase for a leg outside [0, 4), bad_value for an amplitude outside,
+  /// and no change.
+  [[nodiscard]] Status set_amplitudes(Index leg, Scalar hip, Scalar knee) noexcept {
+    if (leg < 0 || leg >= kLegCount) return Status::bad_phase;
+    if (!(hip >= 0 && hip <= kMaxAngle) || !(knee >= 0 && knee <= kMaxAngle)) return Status::bad_value;
     hip_base_(leg) = hip;
     knee_base_(leg) = knee;
-    return true;
+    return Status::ok;
   }
 
-  /// Hip and knee offsets of one leg (rad, within +-kMaxAngle); false (and
-  /// no change) for a leg outside [0, 4) or an offset outside.
-  [[nodiscard]] bool set_offsets(Index leg, Scalar hip, Scalar knee) noexcept {
-    if (leg < 0 || leg >= kLegCount || !(std::abs(hip) <= kMaxAngle) || !(std::abs(knee) <= kMaxAngle)) return false;
+  /// Hip and knee offsets of one leg (rad, within +-kMaxAngle); bad_phase
+  /// for a leg outside [0, 4), bad_value for an offset outside, and no change.
+  [[nodiscard]] Status set_offsets(Index leg, Scalar hip, Scalar knee) noexcept {
+    if (leg < 0 || leg >= kLegCount) return Status::bad_phase;
+    if (!(std::abs(hip) <= kMaxAngle) || !(std::abs(knee) <= kMaxAngle)) return Status::bad_value;
     hip_offset_target_(leg) = hip;
     knee_offset_target_(leg) = knee;
-    return true;
+    return Status::ok;
   }
 
-  /// Switches gait at run time; β_d and φ move to it with τ_g. False (and no
-  /// change) if the gait is invalid.
-  [[nodiscard]] bool set_gait(const Gait& gait) noexcept {
+  /// Switches gait at run time; β_d and φ move to it with τ_g. bad_value
+  /// (and no change) if the gait is invalid.
+  [[nodiscard]] Status set_gait(const Gait& gait) noexcept {
     Scalar st = 0;
     Scalar sw = 0;
-    if (!gait.valid() || !network_.rates(gait.duty_factor, period_target_, st, sw)) return false;
+    if (!gait.valid() || !network_.rates(gait.duty_factor, period_target_, st, sw)) return Status::bad_value;
     gait_target_ = gait;
-    return true;
+    return Status::ok;
   }
 
   /// Changes the stride period T (s, > 0) at run time, filtered with τ_g.
-  /// False if invalid, if it would make max_substep exceed T/20, or if the
-  /// target gait's rates would not be positive at T (a duty factor at the
-  /// edge set_gait allows, where rounding decides the sign).
-  [[nodiscard]] bool set_period(Scalar period) noexcept {
+  /// bad_value (and no change) if invalid, if it would make max_substep
+  /// exceed T/20, or if the target gait's rates would not be positive at T
+  /// (a duty factor at the edge set_gait allows, where rounding decides the
+  /// sign).
+  [[nodiscard]] Status set_period(Scalar period) noexcept {
     Scalar st = 0;
     Scalar sw = 0;
     if (!(period > 0) || !std::isfinite(period) || p_.max_substep > period / 20 ||
         !network_.rates(gait_target_.duty_factor, period, st, sw))
-      return false;
+      return Status::bad_value;
     period_target_ = period;
-    return true;
+    return Status::ok;
   }
 
   /// Largest |x| and |z| a loaded state may hold: the limit cycle has radius
