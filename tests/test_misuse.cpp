@@ -458,7 +458,15 @@ TEMPLATE_TEST_CASE("the detection stage refuses bad phases and sizes and changes
   for (Index n : {Index{2}, Index{4}, Index{0}}) CHECK(stage.update(0, u, filled(n, 0.4)) == DetectionStatus::bad_size);
   CHECK(stage.update(0, input(2, kNaN), y) == DetectionStatus::rejected_sample);
   CHECK(stage.update(0, u, filled(3, -kInf)) == DetectionStatus::rejected_sample);
+  // Ranges are normalised to [0, 1]: raw centimetres (40 for 0.4) or a
+  // reading below 0 is refused, not learned from without a detection.
+  CHECK(stage.update(0, u, filled(3, 40.0)) == DetectionStatus::rejected_sample);
+  CHECK(stage.update(0, u, filled(3, std::nextafter(1.0, 2.0))) == DetectionStatus::rejected_sample);
+  CHECK(stage.update(0, u, filled(3, -1e-300)) == DetectionStatus::rejected_sample);
   CHECK(snapshot(stage) == before);
+  // Both ends of [0, 1] are ranges.
+  CHECK(stage.update(0, u, filled(3, 0.0)) == DetectionStatus::ok);
+  CHECK(stage.update(1, u, filled(3, 1.0)) == DetectionStatus::ok);
 }
 
 TEMPLATE_TEST_CASE("the detection stage refuses what would make it non-finite", "[misuse][detection]", Lms, Nlms,

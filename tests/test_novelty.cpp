@@ -95,6 +95,7 @@ TEST_CASE("Detections: |g d| above th passes with its sign - nearer surfaces are
   params.predictor.fixed_rate = 1e-12;  // effectively frozen
   params.threshold = 0.1;
   params.gain.bounds.rate = 1.0;
+  params.range_min = -1;  // a signed range, to see both signs from a model at 0
   const GridShape shape{3, 1, 0};
   Stage both(shape, params);
   params.polarity = Polarity::nearer;
@@ -126,6 +127,8 @@ TEST_CASE("Detections saturate at DBL_MAX - a huge gain times an error is not an
   params.predictor.fixed_rate = 1e-12;
   params.threshold = 0.1;
   params.gain.bounds.max_gain = params.gain.bounds.initial_gain = params.gain.bounds.min_gain = largest;
+  params.range_min = -4;
+  params.range_max = 4;
   Stage stage(GridShape{3, 1, 0}, params);
   Vector u = Vector::Ones(1), y(3);
   y << 2.0, 0.5, -3.0;
@@ -324,6 +327,8 @@ TEST_CASE("The stage's d = y - h and thresholded o = g d equal Eqs. 3.2 and 3.21
       params.threshold = 0.05;
       params.polarity = polarity;
       params.warmup_iterations = 3;
+      params.range_min = -1;  // y below spans [-0.2, 1.2]
+      params.range_max = 2;
       const GridShape shape{sensors, 2, 2};
       Stage stage(shape, params);
       std::mt19937 rng(static_cast<unsigned>(sensors) + (polarity == Polarity::both ? 0u : 100u));

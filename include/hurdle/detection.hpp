@@ -27,7 +27,7 @@ enum class Polarity { both, nearer };
 /// Result of one phase update.
 enum class DetectionStatus {
   ok,               ///< the phase was updated
-  rejected_sample,  ///< a non-finite input or range: nothing was changed
+  rejected_sample,  ///< a non-finite input, or a range outside [range_min, range_max]: nothing was changed
   bad_phase,        ///< phase index outside [0, n_p): nothing was changed
   bad_size,         ///< u not of size n_f + 1 or y not of size n_s: nothing was changed
   /// A layer refused the phase (Status::non_finite, bad_value or bad_order
@@ -75,6 +75,11 @@ class DetectionStage {
     /// The dissertation's experience curve is ~0 for n < 30; detections
     /// from a blank model are noise.
     Index warmup_iterations = 0;
+    /// update() refuses a range outside [range_min, range_max]: StrideDivider
+    /// scales ranges to [0, 1], so readings in raw sensor units are caught
+    /// instead of being learned from without ever giving a detection.
+    Scalar range_min = 0;
+    Scalar range_max = 1;
 
     template <class P, class V, detail::if_params<P, Params> = 0>
     friend void visit_params(P& p, V&& v) {
@@ -96,6 +101,11 @@ class DetectionStage {
       v(ParamInfo{"warmup_iterations", "", "phase iterations before any detection is reported", "",
                   Bounds::at_least(0)},
         p.warmup_iterations);
+      v(ParamInfo{"range_min", "", "smallest range y update() accepts", "normalised range", Bounds::any()},
+        p.range_min);
+      v(ParamInfo{"range_max", "", "largest range y update() accepts, > range_min", "normalised range",
+                  Bounds::any()},
+        p.range_max);
     }
   };
 
@@ -107,6 +117,8 @@ class DetectionStage {
         gain_(shape, params.gain) {
     detail::check_shape(shape, "DetectionStage");
     detail::check_own_params(params, "DetectionStage");
+    detail::require(params.range_min < params.range_max, "DetectionStage", "range_max", "> range_min",
+                    params.range_max);
     predictions_ = Vector::Zero(shape.cells());
     errors_ = Vector::Zero(shape.cells());
     rates_ = Vector::Zero(shape.cells());
@@ -118,23 +130,25 @@ class DetectionStage {
   }
 
   /// One completed phase. @param u [1, x_j], size n_f + 1; @param y the
-  /// phase's normalised ranges, size n_s. Checks j, both sizes and every
-  /// value on each call; see DetectionStatus for what a refusal keeps.
+  /// phase's normalised ranges, size n_s, each in [range_min, range_max]
+  /// (by default [0, 1], StrideDivider's scaling). Checks j, both sizes and
+  /// every value on each call; see DetectionStatus for what a refusal keeps.
   /// The prediction comes before observe(): h uses the weights only, and
   /// a non-finite error is then refused before any layer has changed.
   [[nodiscard]] HURDLE_FLATTEN DetectionStatus update(Index j, ConstVectorView u, ConstVectorView y) noexcept {
     if (!detail::valid_phase(shape_, j)) return DetectionStatus::bad_phase;
     if (u.size() != shape_.inputs() || y.size() != shape_.sensors) return DetectionStatus::bad_size;
-    if (!detail::all_finite(u)) return DetectionStatus::rejected_sample;
+    // Two vectorised reductions; a NaN propagates and fails the compare.
+    if (!detail::all_finite(u) || !(y.template minCoeff<Eigen::PropagateNaN>() >= params_.range_min) ||
+        !(y.template maxCoeff<Eigen::PropagateNaN>() <= params_.range_max))
+      return DetectionStatus::rejected_sample;
     const Index ns = shape_.sensors;
     const Index first = j * ns;
 
     using detail::status_of;
     if (status_of([&] { return predictor_.predict(j, u, h_); }) != Status::ok) return DetectionStatus::refused;
     d_ = y - h_;  // Eq. 3.2
-    // A non-finite y makes d non-finite, so y is looked at only then.
-    if (!detail::all_finite(d_))
-      return detail::all_finite(y) ? DetectionStatus::refused : DetectionStatus::rejected_sample;
+    if (!detail::all_finite(d_)) return DetectionStatus::refused;
     if (status_of([&] { return predictor_.observe(j, u); }) != Status::ok) return DetectionStatus::refused;
     const Scalar eta = predictor_.max_rate(j);
     if (status_of([&] { return rate_.update(j, d_, eta, mu_); }) != Status::ok) return DetectionStatus::refused;
