@@ -29,3 +29,11 @@ set(hurdle_bench_flags "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${hurdle_bench_bt}}
 string(STRIP "${hurdle_bench_flags}" hurdle_bench_flags)
 target_compile_definitions(hurdle_bench PRIVATE
   "HURDLE_BENCH_BUILD=\"${CMAKE_BUILD_TYPE}: ${hurdle_bench_flags}\"")
+
+# hurdle_tail: the tick's latency distribution, one sealed child process per
+# case (tail/tail_latency.cpp); its own executable because each case forks.
+add_executable(hurdle_tail tail/tail_latency.cpp support/alloc_counter.cpp)
+target_include_directories(hurdle_tail PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hurdle_tail PRIVATE hurdle::hurdle hurdle_warnings)
+target_compile_definitions(hurdle_tail PRIVATE
+  "HURDLE_BENCH_BUILD=\"${CMAKE_BUILD_TYPE}: ${hurdle_bench_flags}\"")

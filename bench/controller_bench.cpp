@@ -14,15 +14,11 @@
 
 #include "support/alloc_counter.hpp"
 #include "support/records.hpp"
+#include "support/tick_fixture.hpp"
 #include "support/timing.hpp"
 
 namespace hurdle_bench {
 namespace {
-
-constexpr hurdle::Scalar kDt = 1e-3;      // 1 kHz
-constexpr Index kTicksPerStride = 1000;   // HopfCpg's default period, 1 s
-constexpr Index kSampleStrides = 8;
-constexpr Index kWarmupTicks = 60 * kTicksPerStride;
 
 /// Per-tick times in 1 ns buckets up to 100 us (the last bucket holds the rest).
 struct Histogram {
@@ -47,36 +43,6 @@ struct Histogram {
       if (seen > target) return static_cast<double>(b);
     }
     return static_cast<double>(kBuckets);
-  }
-};
-
-template <class Ctl>
-struct TickFixture {
-  Ctl controller;
-  TickSamples samples;
-  hurdle::Vector targets = hurdle::Vector::Zero(Ctl::kJointCount);
-  Index k = 0;
-
-  explicit TickFixture(const GridShape& shape)
-      : controller(params(shape)), samples(shape, kSampleStrides, kTicksPerStride) {
-    for (Index t = 0; t < kWarmupTicks; ++t) (void)tick();
-  }
-
-  static typename Ctl::Params params(const GridShape& shape) {
-    typename Ctl::Params p;
-    p.shape = shape;
-    return p;
-  }
-
-  hurdle::TickResult tick() noexcept {
-    hurdle::TickInput in;
-    in.dt = kDt;
-    // An obstacle ahead on every 4th stride arms the reflex.
-    const Index stride = k / kTicksPerStride;
-    if (stride % 4 == 2) in.obstacle_distance = 0.3 * (1.0 - static_cast<double>(k % kTicksPerStride) / kTicksPerStride);
-    const hurdle::TickResult r = controller.tick(samples.features.col(k), samples.ranges.col(k), in, targets);
-    if (++k == samples.size()) k = 0;
-    return r;
   }
 };
 
