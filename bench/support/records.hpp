@@ -41,7 +41,9 @@ inline constexpr Scalar kDuty = 0.75;
 
 /// Feature k of a walking robot at stride phase phi in [0, 1): 4 hip swings
 /// in [0.1, 0.9], 4 base touches in {0, 1} (stance), then pitch and roll
-/// near 0.5 (AIBO). Normalised as the raw layer would.
+/// near 0.5 (AIBO); from k = 10 on (the larger grids of grid_bench.cpp),
+/// joint signals with a harmonic and an offset of their own, so that no two
+/// features are equal. Normalised as the raw layer would.
 inline Scalar walk_feature(Index k, Scalar phi) {
   if (k < 4) return 0.5 + 0.4 * std::sin(kTwoPi * (phi + kLegOffset[k]));
   if (k < 8) {
@@ -49,7 +51,9 @@ inline Scalar walk_feature(Index k, Scalar phi) {
     return leg - std::floor(leg) < kDuty ? 1.0 : 0.0;
   }
   if (k == 8) return 0.5 + 0.05 * std::sin(2 * kTwoPi * phi);
-  return 0.5 + 0.05 * std::cos(kTwoPi * phi);
+  if (k == 9) return 0.5 + 0.05 * std::cos(kTwoPi * phi);
+  const auto m = static_cast<Scalar>(k - 10);
+  return 0.5 + 0.3 * std::sin(kTwoPi * ((1.0 + std::fmod(m, 3.0)) * phi + 0.137 * m));
 }
 
 /// Normalised range of sensor i at phase phi: the floor seen by a ray
