@@ -37,3 +37,8 @@ target_include_directories(hurdle_tail PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hurdle_tail PRIVATE hurdle::hurdle hurdle_warnings)
 target_compile_definitions(hurdle_tail PRIVATE
   "HURDLE_BENCH_BUILD=\"${CMAKE_BUILD_TYPE}: ${hurdle_bench_flags}\"")
+
+# hurdle_detection_quality: detection against ground truth on synthetic
+# strides (quality/detection_quality.cpp); not a timing, so no Google Benchmark.
+add_executable(hurdle_detection_quality quality/detection_quality.cpp)
+target_link_libraries(hurdle_detection_quality PRIVATE hurdle::hurdle hurdle_warnings)
