@@ -1,6 +1,9 @@
 # The ODE quadruped: a Bioloid-sized robot that learns, with hurdle, to step
 # over an obstacle. The simulation (robot, world, sensors, trials, scenarios)
 # is a static library so tests/test_sim.cpp can drive it; main.cpp is the CLI.
+# scenarios/ holds one file per experiment (scenario.cpp registers them) and
+# the machinery they share: trial_plan.cpp (trials) and stream_run.cpp
+# (detection runs).
 find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json 3 CONFIG QUIET)
 find_package(urdfdom CONFIG REQUIRED)
@@ -12,7 +15,17 @@ add_library(hurdle_quadruped_sim STATIC
   world.cpp
   sensors.cpp
   scenario.cpp
-  scenarios_ch5.cpp
+  scenarios/trial_plan.cpp
+  scenarios/stream_run.cpp
+  scenarios/walk.cpp
+  scenarios/learn_fixed.cpp
+  scenarios/reflex_sweep.cpp
+  scenarios/detect.cpp
+  scenarios/gait_switch.cpp
+  scenarios/noise.cpp
+  scenarios/learn_two.cpp
+  scenarios/learn_shift.cpp
+  scenarios/learn_many.cpp
   campaign.cpp
   pose_log.cpp)
 target_include_directories(hurdle_quadruped_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,587 +1,61 @@
 // SPDX-License-Identifier: MIT
 /// @file
-/// The scenarios: walk (straight-line check) and learn-fixed (issue 4).
+/// The scenario registry (name, run, defaults) and run_scenario: the seed's perturbation, then the scenario.
 #include "quadruped/scenario.hpp"
 
-#include <hurdle/io/state_file.hpp>
-#include "quadruped/pose_log.hpp"
-#include "quadruped/scenarios_ch5.hpp"
+#include <cmath>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
-#include <algorithm>
-#include <filesystem>
-#include <fstream>
-#include <cmath>
-#include <cstdio>
-#include <functional>
-#include <map>
-#include <ostream>
-#include <sstream>
-#include <stdexcept>
+#include "scenarios/scenarios.hpp"
 
 namespace quadruped {
 
+const std::vector<Scenario>& scenarios() {
+  // learn-many's plan is 250 trials long (7 positions drawn at random: ~35
+  // each); every other setting is the general configuration.
+  static const std::vector<Scenario> all{
+      {"walk", run_walk, {}},
+      {"learn-fixed", run_learn_fixed, {}},
+      {"reflex-sweep", run_reflex_sweep, {}},
+      {"detect", run_detect, {}},
+      {"gait-switch", run_gait_switch, {}},
+      {"noise", run_noise, {}},
+      {"learn-two", run_learn_two, {}},
+      {"learn-shift", run_learn_shift, {}},
+      {"learn-many", run_learn_many, {{"--trials", "250"}}},
+  };
+  return all;
+}
+
 namespace {
 
-/// Watches the torso for a fall and the extremes of its attitude.
-struct PostureWatch : CorridorObserver {
-  explicit PostureWatch(const World& w) : world(w) {}
-  void on_tick(double, const SensorFrame& s) override {
-    const double z = dBodyGetPosition(world.robot().torso())[2];
-    min_z = std::min(min_z, z);
-    max_z = std::max(max_z, z);
-    max_pitch = std::max(max_pitch, std::abs(s.pitch));
-    max_roll = std::max(max_roll, std::abs(s.roll));
-    if (z < 0.6 * world.robot().leg_length() || std::abs(s.roll) > 0.7 || std::abs(s.pitch) > 0.7) fallen = true;
-    const auto& o = world.range().origin();
-    sensor_z_sum += o[2];
-    ++ticks;
+const Scenario* lookup(const std::string& name) {
+  for (const Scenario& s : scenarios()) {
+    if (s.name == name) return &s;
   }
-  const World& world;
-  double min_z = 1e9, max_z = -1e9, max_pitch = 0, max_roll = 0, sensor_z_sum = 0;
-  long ticks = 0;
-  bool fallen = false;
-};
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
+  return nullptr;
 }
 
-Outcome run_walk(const Options& o, std::ostream& out, std::ostream& err) {
-  World world(o.world, o.robot, o.range, o.seed);
-  CpgBrain brain(o.gait, o.trial.reflex_k);
-  Corridor<CpgBrain> corridor(world, brain, o.trial);
-  PostureWatch watch(world);
-  corridor.set_observer(&watch);
-  PoseRecording<CpgBrain> poses(o.poses_file, o.poses_rate, corridor, brain, &watch, PoseRunInfo{"walk", o.seed});
-  const double L0 = corridor.warm_up();
-  const dReal* p = dBodyGetPosition(world.robot().torso());
-  const double x0 = p[0], y0 = p[1];
-  double yaw0, pitch, roll;
-  world.robot().attitude(yaw0, pitch, roll);
-  watch.sensor_z_sum = 0;
-  watch.ticks = 0;
-  const double L = corridor.walk_strides(o.strides);
-  p = dBodyGetPosition(world.robot().torso());
-  double yaw1;
-  world.robot().attitude(yaw1, pitch, roll);
-  const double dx = p[0] - x0, dy = p[1] - y0;
-  const double forward = dx * std::cos(yaw0) + dy * std::sin(yaw0);
-  const double lateral = -dx * std::sin(yaw0) + dy * std::cos(yaw0);
-  const double heading = yaw1 - yaw0;
-  // Swing clearance of the fore-right paw: three normal swings, then one
-  // reflex swing, each measured from lift-off to touchdown.
-  struct Swing {
-    double lift = 0, reach = 0;
-  };
-  auto measure_swing = [&]() {
-    while (brain.in_swing(kRightFore)) corridor.tick();
-    while (!brain.in_swing(kRightFore)) corridor.tick();
-    double paw[3];
-    world.robot().paw_position(kRightFore, paw);
-    const double x_start = paw[0];
-    Swing sw;
-    while (brain.in_swing(kRightFore)) {
-      corridor.tick();
-      world.robot().paw_position(kRightFore, paw);
-      sw.lift = std::max(sw.lift, paw[2] - world.robot().paw_radius());
-    }
-    sw.reach = paw[0] - x_start;
-    return sw;
-  };
-  Swing normal;
-  for (int k = 0; k < 3; ++k) {
-    const Swing sw = measure_swing();
-    normal.lift = std::max(normal.lift, sw.lift);
-    normal.reach += sw.reach / 3;
-  }
-  brain.force_reflex();
-  const Swing reflex = measure_swing();
-  poses.finish();
-  out << "walk: " << o.strides << " strides, T = " << o.gait.period << " s, dt = " << o.world.dt << " s\n"
-      << "  stride length L      " << fmt("%.4f", L) << " m (warm-up " << fmt("%.4f", L0) << ")\n"
-      << "  forward distance     " << fmt("%.3f", forward) << " m\n"
-      << "  lateral drift        " << fmt("%.4f", lateral) << " m\n"
-      << "  heading drift        " << fmt("%.2f", heading * 180 / M_PI) << " deg\n"
-      << "  torso height         " << fmt("%.4f", watch.min_z) << " .. " << fmt("%.4f", watch.max_z) << " m\n"
-      << "  range sensor height  " << fmt("%.4f", watch.sensor_z_sum / static_cast<double>(std::max<long>(1, watch.ticks))) << " m (mean)\n"
-      << "  max |pitch|, |roll|  " << fmt("%.2f", watch.max_pitch * 180 / M_PI) << ", "
-      << fmt("%.2f", watch.max_roll * 180 / M_PI) << " deg\n"
-      << "  fore-right swing     lift " << fmt("%.4f", normal.lift) << " m, reach " << fmt("%.4f", normal.reach)
-      << " m (normal); lift " << fmt("%.4f", reflex.lift) << " m, reach " << fmt("%.4f", reflex.reach)
-      << " m (reflex)\n"
-      << "  real-time factor     " << fmt("%.1f", corridor.timing().real_time_factor()) << "\n";
-  (void)err;
-  Outcome r;
-  r.stride_length = L;
-  r.timing = corridor.timing();
-  r.success = !watch.fallen && std::abs(heading) < 10 * M_PI / 180;
-  r.verdict = std::string("VERDICT: ") + (watch.fallen ? "fell" : r.success ? "walks straight" : "walks but turns") +
-              " (heading drift " + fmt("%.1f", heading * 180 / M_PI) + " deg, lateral " + fmt("%.3f", lateral) +
-              " m over " + std::to_string(o.strides) + " strides)";
-  r.json = nlohmann::json{{"scenario", "walk"},
-                          {"seed", o.seed},
-                          {"strides", o.strides},
-                          {"stride_length", L},
-                          {"warm_up_stride_length", L0},
-                          {"forward_m", forward},
-                          {"lateral_m", lateral},
-                          {"heading_drift_deg", heading * 180 / M_PI},
-                          {"torso_height_m", {watch.min_z, watch.max_z}},
-                          {"max_pitch_deg", watch.max_pitch * 180 / M_PI},
-                          {"max_roll_deg", watch.max_roll * 180 / M_PI},
-                          {"swing", {{"normal_lift_m", normal.lift}, {"normal_reach_m", normal.reach},
-                                     {"reflex_lift_m", reflex.lift}, {"reflex_reach_m", reflex.reach}}},
-                          {"fell", watch.fallen},
-                          {"simulated_s", r.timing.sim_s},
-                          {"real_time_factor", r.timing.real_time_factor()},
-                          {"verdict", r.verdict}}
-               .dump(2);
-  return r;
-}
-
-
-/// CSV logs of a learning run (--out DIR).
-template <class Brain>
-struct LearnLog : CorridorObserver {
-  LearnLog(const std::string& dir, const Brain& b, const World& w, int sensors) : brain(b), world(w), ns(sensors) {
-    if (dir.empty()) return;
-    std::filesystem::create_directories(dir);
-    detections.open(dir + "/detections.csv");
-    bl.open(dir + "/bl.csv");
-    strides.open(dir + "/strides.csv");
-    trials.open(dir + "/trials.csv");
-    poses.open(dir + "/poses.csv");
-    if (!detections || !bl || !strides || !trials) throw std::runtime_error("cannot write logs in " + dir);
-    detections << "time,trial,phase";
-    for (int i = 0; i < ns; ++i) detections << ",y" << i;
-    for (int i = 0; i < ns; ++i) detections << ",d" << i;
-    for (int i = 0; i < ns; ++i) detections << ",o" << i;
-    // Confidence beta, rate mu and gain g of the phase's cells (issue 5's plots).
-    for (int i = 0; i < ns; ++i) detections << ",b" << i;
-    for (int i = 0; i < ns; ++i) detections << ",mu" << i;
-    for (int i = 0; i < ns; ++i) detections << ",g" << i;
-    detections << '\n';
-    bl << "time,trial,phase,bl,stride_modulation,obstacle_distance,reflex\n";
-    poses << "time,trial,torso_x,torso_y,torso_z,yaw,pitch,roll,obstacle_near_x,obstacle_active";
-    for (int leg = 0; leg < kLegs; ++leg) {
-      poses << ",paw" << leg << "_x,paw" << leg << "_z,hip" << leg << ",knee" << leg << ",touch" << leg;
-    }
-    // Side-view skeleton for plot/replay.py: torso ends, hip and knee joints, ray hits.
-    poses << ",torso_front_x,torso_front_z,torso_back_x,torso_back_z";
-    for (int leg = 0; leg < kLegs; ++leg) {
-      poses << ",hipj" << leg << "_x,hipj" << leg << "_z,kneej" << leg << "_x,kneej" << leg << "_z";
-    }
-    poses << ",sensor_x,sensor_z";
-    for (int i = 0; i < ns; ++i) poses << ",ray" << i << "_x,ray" << i << "_z";
-    poses << '\n';
-    map.open(dir + "/map.csv");
-    weights.open(dir + "/weights.csv");
-    map << "time,trial,phase,bl";
-    for (int c = 0; c < ns * brain.controller().shape().phases; ++c) map << ",a" << c;
-    for (int c = 0; c < ns * brain.controller().shape().phases; ++c) map << ",s" << c;
-    map << '\n';
-    map.precision(4);
-    weights << "time,trial,signal,applied";
-    for (int c = 0; c < ns * brain.controller().shape().phases; ++c) weights << ",w" << c;
-    weights << '\n';
-    std::ofstream meta(dir + "/world.csv");
-    meta << "key,value\nsensors," << ns << "\nphases," << brain.controller().shape().phases
-         << "\nobstacle_height," << w.params().obstacle_height << "\nobstacle_depth," << w.params().obstacle_depth
-         << "\ntorso_height," << w.robot().torso_height() << "\npaw_radius," << w.robot().paw_radius()
-         << "\ndt," << w.params().dt << "\nthreshold," << brain.controller().params().detection.threshold << '\n';
-    strides << "time,trial,length,reflex\n";
-    trials << "trial,distance,learning_signals,signal,sensor,applied,collisions,reflexes,reflex_start_distance,"
-              "cleared,duration,mean_stride,bl_min,bl_max,heading_reset_deg\n";
-    enabled = true;
-  }
-  void on_tick(double t, const SensorFrame& s) override {
-    if (!enabled) return;
-    const auto& c = brain.controller();
-    const auto& r = brain.last_tick();
-    if (r.phase_completed) {
-      const hurdle::Index j = r.completed_phase;
-      const auto& det = c.detection();
-      detections << t << ',' << trial << ',' << j;
-      for (int i = 0; i < ns; ++i) detections << ',' << c.raw().ranges()(i);
-      for (int i = 0; i < ns; ++i) detections << ',' << det.errors()(c.shape().cell(i, j));
-      for (int i = 0; i < ns; ++i) detections << ',' << det.detections()(c.shape().cell(i, j));
-      for (int i = 0; i < ns; ++i) detections << ',' << det.confidence()(c.shape().cell(i, j));
-      for (int i = 0; i < ns; ++i) detections << ',' << det.rates()(c.shape().cell(i, j));
-      for (int i = 0; i < ns; ++i) detections << ',' << det.gains()(c.shape().cell(i, j));
-      detections << '\n';
-    }
-    if (++tick_count % 10 == 0) {
-      bl << t << ',' << trial << ',' << c.current_phase() << ',' << c.map().output() << ','
-         << c.stride_modulation() << ',' << (std::isfinite(s.obstacle_distance) ? s.obstacle_distance : -1.0) << ','
-         << (brain.reflex_active() ? 1 : 0) << '\n';
-      const Robot& rb = world.robot();
-      const dReal* p = dBodyGetPosition(rb.torso());
-      double yaw, pitch, roll;
-      rb.attitude(yaw, pitch, roll);
-      poses << t << ',' << trial << ',' << p[0] << ',' << p[1] << ',' << p[2] << ',' << yaw << ',' << pitch << ','
-            << roll << ',' << world.obstacle_near_x() << ',' << (world.obstacle_active() ? 1 : 0);
-      for (int leg = 0; leg < kLegs; ++leg) {
-        double paw[3];
-        rb.paw_position(leg, paw);
-        const PawTouch& tc = world.touch()[leg];
-        // Touch code: bit 0 base/ground, 1 base/obstacle, 2 fore/obstacle, 3 back/obstacle.
-        const int code = (tc.base_ground ? 1 : 0) | (tc.base_obstacle ? 2 : 0) | (tc.fore_obstacle ? 4 : 0) |
-                         (tc.back_obstacle ? 8 : 0);
-        poses << ',' << paw[0] << ',' << paw[2] << ',' << rb.hip_angle(leg) << ',' << rb.knee_flexion(leg) << ','
-              << code;
-      }
-      dVector3 v;
-      for (double sx : {0.5, -0.5}) {
-        dBodyGetRelPointPos(rb.torso(), sx * rb.torso_length(), 0, 0, v);
-        poses << ',' << v[0] << ',' << v[2];
-      }
-      for (int leg = 0; leg < kLegs; ++leg) {
-        dBodyGetRelPointPos(rb.torso(), rb.hip_point(leg)[0], 0, rb.hip_point(leg)[2], v);
-        poses << ',' << v[0] << ',' << v[2];
-        const auto& kp = rb.knee_point(leg);
-        dBodyGetRelPointPos(rb.shank(leg), kp[0], kp[1], kp[2], v);
-        poses << ',' << v[0] << ',' << v[2];
-      }
-      const RangeScanner& rs = world.range();
-      poses << ',' << rs.origin()[0] << ',' << rs.origin()[2];
-      for (int i = 0; i < ns; ++i) {
-        const double a = (rs.params().first_angle_deg + rs.params().step_deg * i) * M_PI / 180.0;
-        dBodyVectorToWorld(rb.torso(), std::sin(a), 0.0, -std::cos(a), v);
-        poses << ',' << rs.origin()[0] + rs.distance()[i] * v[0] << ',' << rs.origin()[2] + rs.distance()[i] * v[2];
-      }
-      poses << '\n';
-    }
-    if (tick_count % 50 == 0) {
-      const auto& m = brain.controller().map();
-      map << t << ',' << trial << ',' << brain.controller().current_phase() << ',' << m.output();
-      for (hurdle::Index k = 0; k < m.activation().size(); ++k) map << ',' << m.activation()(k);
-      for (hurdle::Index k = 0; k < m.memory().size(); ++k) map << ',' << m.memory()(k);
-      map << '\n';
-    }
-  }
-  void on_stride(const StrideRecord& r) override {
-    if (enabled) strides << r.time << ',' << r.trial << ',' << r.length << ',' << (r.reflex ? 1 : 0) << '\n';
-  }
-  void on_trial(const TrialResult& r) override {
-    if (enabled) {
-      trials << r.index << ',' << r.distance << ',' << r.learning_signals << ',' << r.signal << ',' << r.sensor << ','
-             << (r.signal_applied ? 1 : 0) << ',' << r.collisions << ',' << r.reflexes << ','
-             << r.reflex_start_distance << ',' << (r.cleared ? 1 : 0) << ',' << r.duration << ',' << r.mean_stride
-             << ',' << r.bl_min << ',' << r.bl_max << ',' << r.heading_before_reset * 180 / M_PI << '\n';
-      const auto& w = brain.controller().map().weights();
-      weights << world.time() << ',' << r.index << ',' << r.signal << ',' << (r.signal_applied ? 1 : 0);
-      for (hurdle::Index k = 0; k < w.size(); ++k) weights << ',' << w(k);
-      weights << '\n';
-    }
-    trial = r.index + 1;
-  }
-  const Brain& brain;
-  const World& world;
-  int ns;
-  bool enabled = false;
-  int trial = 0;
-  long tick_count = 0;
-  std::ofstream detections, bl, strides, trials, poses, map, weights;
-};
-
-/// "paw+shank" etc. from a TrialResult::parts mask.
-std::string parts_string(unsigned parts) {
-  std::string s;
-  const std::pair<Part, const char*> names[] = {
-      {Part::Torso, "torso"}, {Part::Thigh, "thigh"}, {Part::Shank, "shank"}, {Part::Paw, "paw"}};
-  for (const auto& [p, n] : names) {
-    if (parts & (1u << static_cast<unsigned>(p))) s += (s.empty() ? "" : "+") + std::string(n);
-  }
-  return s.empty() ? "-" : s;
-}
-
-/// The learner's, reflex's and trials' settings in effect (after a
-/// scenario's own defaults), so a summary says what produced it.
-nlohmann::json settings_json(const Options& o) {
-  const auto finite_or_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
-  return {{"robot", o.robot.model ? o.robot.model->json_path : std::string()},
-          {"reflex_hip", o.gait.reflex_hip},
-          {"reflex_knee", o.gait.reflex_knee},
-          {"reflex_hip_hold", o.gait.reflex_hip_hold},
-          {"reflex_distance", o.trial.reflex_k},
-          {"reflex_hysteresis", o.gait.reflex_hysteresis},
-          {"gap_strides", o.trial.gap_strides},
-          {"threshold", o.learner.threshold},
-          {"stride_gain", o.learner.stride_gain},
-          {"alpha_stm", o.learner.alpha_stm},
-          {"stm_c", o.learner.stm_c},
-          {"min_weight_norm", o.learner.min_weight_norm},
-          {"max_weight_norm", o.learner.max_weight_norm},
-          {"max_stride_modulation", finite_or_null(o.learner.max_stride_modulation)},
-          {"tau_bl", o.learner.tau_bl},
-          {"stm_time_scale", o.learner.stm_time_scale},
-          {"phases", o.learner.phases},
-          {"noise", o.range.lookup.noise_scale}};
-}
-
-nlohmann::json trial_json(const TrialResult& r) {
-  return {{"index", r.index},
-          {"distance", r.distance},
-          {"learning_signals", r.learning_signals},
-          {"signal", r.signal},
-          {"sensor", r.sensor},
-          {"signal_applied", r.signal_applied},
-          {"collisions", r.collisions},
-          {"parts_touched", parts_string(r.parts)},
-          {"reflexes", r.reflexes},
-          {"reflexes_far", r.reflexes_far},
-          {"reflex_start_distance", std::isnan(r.reflex_start_distance) ? nlohmann::json(nullptr)
-                                                                         : nlohmann::json(r.reflex_start_distance)},
-          {"reflex_start_estimate", std::isfinite(r.reflex_start_estimate) ? nlohmann::json(r.reflex_start_estimate)
-                                                                            : nlohmann::json(nullptr)},
-          {"cleared", r.cleared},
-          {"fallen", r.fallen},
-          {"duration", r.duration},
-          {"mean_stride", r.mean_stride},
-          {"bl_min", r.bl_min},
-          {"bl_max", r.bl_max},
-          {"heading_reset_deg", r.heading_before_reset * 180 / M_PI},
-          {"start_offset_m", r.start_offset},
-          {"heading_offset_deg", r.heading_offset * 180 / M_PI}};
-}
-
-void print_trial_header(std::ostream& out) {
-  out << "trial  distance_m  signal  sensor  collisions  touched     reflex_d_m  cleared  stride_m   bl_min   bl_max\n";
-}
-void print_trial(std::ostream& out, const TrialResult& r) {
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "%5d  %10.4f  %6d  %6s  %10d  %-10s  %10.4f  %7s  %8.4f  %7.3f  %7.3f\n", r.index + 1,
-                r.distance, r.signal, r.sensor.empty() ? "-" : r.sensor.c_str(), r.collisions,
-                parts_string(r.parts).c_str(), r.reflex_start_distance, r.cleared ? "yes" : "no", r.mean_stride, r.bl_min, r.bl_max);
-  out << buf;
-}
-
-/// A trial plan: the start distance of every trial and how to judge the run.
-/// learn-fixed and reflex-sweep are plans; issue 5's scenarios (learn-two,
-/// learn-shift, learn-many) are further plans over the same trial loop.
-struct Plan {
-  std::string name;
-  bool learn = true;
-  /// Start distance (m) of trial k, given the measured stride length L (m).
-  std::function<double(int k, double L)> distance;
-};
-
-/// Runs a plan's trials with hurdle's controller (learning persists across
-/// trials) and judges it: learned = no learning signal and every trial
-/// cleared in the last min(quiet_last, ceil(trials / 2)) trials, no fall.
-template <class Ctrl>
-Outcome run_trials(const Options& o, const Plan& plan, std::ostream& out, std::ostream& err) {
-  World world(o.world, o.robot, o.range, o.seed);
-  const int ns = world.range().count();
-  ControllerBrain<Ctrl> brain(controller_params<Ctrl>(o.gait, o.learner, world.range().params(), o.trial.reflex_k));
-  if (!o.load_file.empty()) {
-    const hurdle::StateResult loaded = hurdle::load_state_file(brain.controller(), o.load_file);
-    if (!loaded.ok()) throw std::runtime_error(loaded.message);
-  }
-  TrialParams tp = o.trial;
-  tp.send_signals = o.learn && plan.learn;
-  Corridor<ControllerBrain<Ctrl>> corridor(world, brain, tp);
-  LearnLog<ControllerBrain<Ctrl>> log(o.out_dir, brain, world, ns);
-  corridor.set_observer(&log);
-  PoseRecording<ControllerBrain<Ctrl>> poses(o.poses_file, o.poses_rate, corridor, brain, &log,
-                                             PoseRunInfo{plan.name, o.seed, o.learner.threshold, o.learner.phases});
-  const double L = corridor.warm_up();
-  const std::size_t warm_up_strides = corridor.strides().size();
-  const double distance = plan.distance(0, L);
-  if (o.progress) {
-    err << plan.name << ": seed " << o.seed << ", predictor " << o.predictor << ", gain " << o.gain << ", L = " << L
-        << " m, first distance " << distance << " m (" << distance / L << " L), " << o.trials << " trials\n";
-  }
-  print_trial_header(out);
-  Outcome res;
-  res.stride_length = L;
-  int last_signal = 0;
-  for (int k = 0; k < o.trials; ++k) {
-    const TrialResult r = corridor.run_trial(plan.distance(k, L));
-    res.trials.push_back(r);
-    if (r.learning_signals > 0) last_signal = k + 1;
-    print_trial(out, r);
-    if (o.progress) {
-      err << "  trial " << (k + 1) << "/" << o.trials << ": " << (r.signal == 0 ? "no signal" : r.sensor + " touch")
-          << (r.cleared ? "" : ", not cleared") << (r.fallen ? ", FELL" : "") << "\n";
-    }
-    if (r.fallen) break;
-  }
-  poses.finish();
-  if (!o.save_file.empty()) {
-    const hurdle::StateResult saved = hurdle::save_state_file(brain.controller(), o.save_file);
-    if (!saved.ok()) throw std::runtime_error(saved.message);
-  }
-  const bool fell = corridor.fallen();
-  res.timing = corridor.timing();
-  res.trials_to_learn = last_signal;
-  int quiet_signals = 0, quiet_uncleared = 0;
-  // The quiet window is at most half the run, so a short run can still show
-  // signals that stopped (--help states the rule).
-  const int quiet = std::min(o.quiet_last, (o.trials + 1) / 2);
-  const int done = static_cast<int>(res.trials.size());
-  for (int k = std::max(0, done - quiet); k < done; ++k) {
-    quiet_signals += res.trials[k].learning_signals;
-    quiet_uncleared += res.trials[k].cleared ? 0 : 1;
-  }
-  int total_signals = 0;
-  for (const auto& r : res.trials) total_signals += r.learning_signals;
-  res.success = !fell && done == o.trials && quiet_signals == 0 && quiet_uncleared == 0;
-  std::ostringstream v;
-  if (fell) {
-    v << "VERDICT: fell in trial " << done << " (not learned)";
-  } else if (!plan.learn) {
-    int clean = 0;
-    for (const auto& r : res.trials) clean += (r.learning_signals == 0 && r.cleared) ? 1 : 0;
-    res.success = clean > 0 && clean < o.trials;
-    v << "VERDICT: without learning the reflex clears the obstacle cleanly from " << clean << " of " << o.trials
-      << " start distances (" << (res.success ? "something to learn" : clean == 0 ? "never" : "always: nothing to learn")
-      << ")";
-  } else {
-  v << "VERDICT: " << (res.success ? "learned" : "not learned") << " (";
-  if (res.success) {
-    v << "no learning signal in the last " << quiet << " of " << o.trials << " trials; " << total_signals
-      << " signals, the last in trial " << last_signal;
-  } else {
-    v << quiet_signals << " learning signals and " << quiet_uncleared << " uncleared trials in the last " << quiet
-      << " of " << o.trials << "; " << total_signals << " signals in all";
-  }
-  v << "; L = " << fmt("%.4f", L) << " m)";
-  }
-  res.verdict = v.str();
-
-  const Timing& t = res.timing;
-  const double steps = t.sim_s / o.world.dt;
-  nlohmann::json j = {{"scenario", plan.name},
-                      {"seed", o.seed},
-                      {"predictor", o.predictor},
-                      {"gain", o.gain},
-                      {"learning", o.learn && plan.learn},
-                      {"dt", o.world.dt},
-                      {"stride_length", L},
-                      {"distance", distance},
-                      {"distance_strides", distance / L},
-                      {"trials_to_learn", last_signal},
-                      {"learning_signals_total", total_signals},
-                      {"learning_signals_last", quiet_signals},
-                      {"quiet_window", quiet},
-                      {"learned", res.success},
-                      {"fell", fell},
-                      {"real_time_factor", t.real_time_factor()},
-                      {"learner_share", t.brain_share()},
-                      {"physics_us_per_step", 1e6 * t.physics_s / steps},
-                      {"controller_us_per_step", 1e6 * t.brain_s / steps},
-                      {"simulated_s", t.sim_s},
-                      {"rejected_ticks", brain.bad_status()},
-                      {"obstacle", {{"height", o.world.obstacle_height}, {"depth", o.world.obstacle_depth},
-                                    {"width", o.world.obstacle_width}}},
-                      {"verdict", res.verdict}};
-  // False arming: reflex swings in the strides walked between trials with
-  // the obstacle parked and those of a trial that lifted off with the
-  // obstacle 2 L or more ahead. The warm-up, in which the forward models
-  // start from zero, is counted apart.
-  int clear_strides = 0, clear_reflexes = 0, far_reflexes = 0, warm_up_reflexes = 0;
-  const auto& strides = corridor.strides();
-  for (std::size_t k = 0; k < strides.size(); ++k) {
-    if (k < warm_up_strides) {
-      warm_up_reflexes += strides[k].reflex ? 1 : 0;
-    } else if (strides[k].trial < 0) {
-      ++clear_strides;
-      clear_reflexes += strides[k].reflex ? 1 : 0;
-    }
-  }
-  for (const auto& r : res.trials) far_reflexes += r.reflexes_far;
-  j["false_arming"] = {{"strides_without_obstacle", clear_strides},
-                       {"reflexes_without_obstacle", clear_reflexes},
-                       {"reflexes_beyond_2L", far_reflexes},
-                       {"warm_up_strides", static_cast<int>(warm_up_strides)},
-                       {"warm_up_reflexes", warm_up_reflexes}};
-  j["settings"] = settings_json(o);
-  j["trials"] = nlohmann::json::array();
-  for (const auto& r : res.trials) j["trials"].push_back(trial_json(r));
-  res.json = j.dump(2);
-  if (o.progress) {
-    err << "real-time factor " << t.real_time_factor() << ", controller share of a step " << 100 * t.brain_share()
-        << " %\n";
-  }
-  return res;
-}
-
-
-template <class Predictor>
-Outcome dispatch_gain(const Options& o, const Plan& plan, std::ostream& out, std::ostream& err) {
-  using hurdle::ConfidenceRate;
-  using hurdle::StmMap;
-  if (o.gain == "gaussian")
-    return run_trials<hurdle::Controller<Predictor, ConfidenceRate, hurdle::GaussianGain, StmMap, hurdle::HopfCpg>>(
-        o, plan, out, err);
-  if (o.gain == "confidence")
-    return run_trials<hurdle::Controller<Predictor, ConfidenceRate, hurdle::ConfidenceGain, StmMap, hurdle::HopfCpg>>(
-        o, plan, out, err);
-  throw std::invalid_argument("unknown --gain '" + o.gain + "' (gaussian, confidence)");
-}
-
-/// Picks the controller type from --predictor and --gain.
-Outcome run_plan(const Options& o, const Plan& plan, std::ostream& out, std::ostream& err) {
-  if (o.predictor == "lms") return dispatch_gain<hurdle::Lms>(o, plan, out, err);
-  if (o.predictor == "newton") return dispatch_gain<hurdle::Newton>(o, plan, out, err);
-  if (o.predictor == "nlms") return dispatch_gain<hurdle::Nlms>(o, plan, out, err);
-  if (o.predictor == "rls") return dispatch_gain<hurdle::Rls>(o, plan, out, err);
-  throw std::invalid_argument("unknown --predictor '" + o.predictor + "' (lms, newton, nlms, rls)");
-}
-
-double start_distance(const Options& o, double L) { return o.distance_in_strides ? o.distance * L : o.distance; }
-
-/// learn-fixed: the same start distance every trial (dissertation Fig. 5.24).
-Outcome run_learn_fixed(const Options& o, std::ostream& out, std::ostream& err) {
-  Plan plan{"learn-fixed", true, [&o](int, double L) { return start_distance(o, L); }};
-  return run_plan(o, plan, out, err);
-}
-
-/// reflex-sweep: no learning; trial k starts at d + k L / trials, so the
-/// trials cover one stride length of start distances: where the reflex alone
-/// clears the obstacle and which touch fails it elsewhere.
-Outcome run_reflex_sweep(const Options& o, std::ostream& out, std::ostream& err) {
-  const int n = o.trials;
-  Plan plan{"reflex-sweep", false, [&o, n](int k, double L) { return start_distance(o, L) + L * k / n; }};
-  return run_plan(o, plan, out, err);
+const Scenario& find(const std::string& name) {
+  const Scenario* s = lookup(name);
+  if (s == nullptr) throw std::invalid_argument("unknown scenario '" + name + "'");
+  return *s;
 }
 
 }  // namespace
 
-Outcome run_distance_plan(const Options& o, const std::string& name, std::function<double(int, double)> distance,
-                          std::ostream& out, std::ostream& err) {
-  return run_plan(o, Plan{name, true, std::move(distance)}, out, err);
-}
-
 std::vector<std::string> scenario_names() {
-  std::vector<std::string> v{"walk", "learn-fixed", "reflex-sweep"};
-  for (const auto& n : ch5_scenario_names()) v.push_back(n);
+  std::vector<std::string> v;
+  for (const Scenario& s : scenarios()) v.push_back(s.name);
   return v;
 }
 
 std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario) {
-  // learn-many's plan is 250 trials long (7 positions drawn at random: ~35 each); every
-  // other setting is the general configuration.
-  if (scenario == "learn-many") return {{"--trials", "250"}};
-  return {};
+  const Scenario* s = lookup(scenario);
+  return s != nullptr ? s->defaults : std::vector<ScenarioDefault>{};
 }
-
-namespace {
-
-Outcome dispatch(const Options& o, std::ostream& out, std::ostream& err) {
-  if (o.scenario == "walk") return run_walk(o, out, err);
-  if (is_ch5_scenario(o.scenario)) return run_ch5_scenario(o, out, err);
-  if (o.scenario == "learn-fixed") return run_learn_fixed(o, out, err);
-  if (o.scenario == "reflex-sweep") return run_reflex_sweep(o, out, err);
-  throw std::invalid_argument("unknown scenario '" + o.scenario + "'");
-}
-
-}  // namespace
 
 Options perturbed(const Options& o, WorldDraw& drawn) {
   Options p = o;
@@ -599,7 +73,7 @@ Options perturbed(const Options& o, WorldDraw& drawn) {
 Outcome run_scenario(const Options& o, std::ostream& out, std::ostream& err) {
   WorldDraw drawn;
   const Options p = perturbed(o, drawn);
-  Outcome r = dispatch(p, out, err);
+  Outcome r = find(p.scenario).run(p, out, err);
   if (!r.json.empty()) {
     nlohmann::json j = nlohmann::json::parse(r.json);
     j["perturbation"] = {{"scale", o.perturb.scale},

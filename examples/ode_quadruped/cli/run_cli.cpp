@@ -242,15 +242,18 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
   app->add_option("--save", o.save_file, "trial scenarios: write the learned state to this file after the last trial");
   app->add_flag("--no-heading-reset{false}", o.trial.heading_reset, "do not reset the heading at each trial start");
   app->add_flag("-q,--quiet", c.quiet, "no progress on stderr");
-  std::string own;
-  for (const auto& d : scenario_defaults("learn-many")) own += " " + d.flag + " " + d.value;
+  std::string own;  // the scenarios' own settings, from the registry
+  for (const Scenario& s : scenarios()) {
+    if (s.defaults.empty()) continue;
+    own += (own.empty() ? " " : "; ") + s.name + "'s plan is";
+    for (const auto& d : s.defaults) own += " " + d.flag + " " + d.value;
+  }
   app->footer(
       "Scenarios: " + joined(scenario_names()) +
       ".\nlearn-fixed and learn-many judge 'learned' by a quiet window: no learning signal and every trial cleared "
       "in the last W trials, W = min(10, ceil(trials / 2)) (learn-many: min(50, ceil(trials / 2))), and no fall; "
-      "learn-two and learn-shift judge their blocks of 10 trials.\nEvery scenario learns with the defaults shown; "
-      "learn-many's plan is" + own + " unless given.\nExit status: 0 when the "
-      "verdict is success, 1 when not, 2 for bad options or a failed run.");
+      "learn-two and learn-shift judge their blocks of 10 trials.\nEvery scenario learns with the defaults shown;" +
+      own + " unless given.\nExit status: 0 when the verdict is success, 1 when not, 2 for bad options or a failed run.");
   return app;
 }
 

@@ -67,13 +67,28 @@ struct ScenarioDefault {
   std::string value;  ///< e.g. "8"
 };
 
-/// The settings `scenario` uses in place of the general defaults: only the
-/// length of a plan (learn-many: 250 trials); every scenario learns with the
-/// one general configuration. hurdle_quadruped applies those the command
-/// line does not give; run_scenario takes its Options as they are.
+/// One scenario: its name on the command line, its run and the settings it
+/// uses in place of the general defaults.
+struct Scenario {
+  std::string name;  ///< e.g. "learn-fixed"
+  /// Runs the scenario on Options already perturbed(); writes its table to
+  /// `out`, progress to `err`.
+  Outcome (*run)(const Options& options, std::ostream& out, std::ostream& err);
+  /// Only the length of a plan (learn-many: 250 trials); every scenario
+  /// learns with the one general configuration. hurdle_quadruped applies
+  /// those the command line does not give; run_scenario takes its Options as
+  /// they are.
+  std::vector<ScenarioDefault> defaults;
+};
+
+/// Every scenario, in the order --help lists them: the one registry that
+/// run_scenario, the command line's choices and --help read (scenario.cpp).
+const std::vector<Scenario>& scenarios();
+
+/// The defaults of the scenario named `scenario` (none for an unknown name).
 std::vector<ScenarioDefault> scenario_defaults(const std::string& scenario);
 
-/// Names of the scenarios, for --help.
+/// Names of the scenarios, in the registry's order.
 std::vector<std::string> scenario_names();
 /// `o` with the per-run variations its seed draws (o.perturb) applied, and
 /// the per-trial ones set up in its TrialParams; `drawn` gets the factors.
