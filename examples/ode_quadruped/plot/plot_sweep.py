@@ -101,8 +101,9 @@ def main():
         px = [position[x] + off * spacing * 0.08 for x in pts]
         nums = list(pts.values())
         rate = [s / n if n else float("nan") for n, s in nums]
-        lo = [r - wilson(s, n)[0] if n else 0 for r, (n, s) in zip(rate, nums)]
-        hi = [wilson(s, n)[1] - r if n else 0 for r, (n, s) in zip(rate, nums)]
+        # max(0, ...): at a rate of 0 or 1 the rounded bound can cross the rate by an ulp.
+        lo = [max(0.0, r - wilson(s, n)[0]) if n else 0 for r, (n, s) in zip(rate, nums)]
+        hi = [max(0.0, wilson(s, n)[1] - r) if n else 0 for r, (n, s) in zip(rate, nums)]
         axis.errorbar(px, [100 * r for r in rate], yerr=[[100 * v for v in lo], [100 * v for v in hi]], marker="o",
                       capsize=3, label=label)
     xs_text = order

@@ -7,10 +7,11 @@ bin=${1:?usage: $0 path/to/hurdle_quadruped}
 here=$(cd "$(dirname "$0")" && pwd)
 readme="$here/../README.md"
 # The campaigns the table shows, newest configuration first.
-campaigns="learn-fixed-solver-20-20-seeds learn-fixed-solver-40-20-seeds detection-tracker-20-seeds
-hysteresis-near-side-partial near-side-growth-merged-partial near-side-growth-10-seeds
-learn-fixed-kbl-1.5-20-seeds detection-trigger-5-seeds
-stride-gain-screen learn-fixed-20-seeds reflex-wide-hold-no-learning aibo-learn-fixed-perturbed"
+campaigns="learn-fixed-solver-20-20-seeds learn-fixed-newton-10-seeds learn-fixed-nlms-10-seeds
+learn-fixed-rls-10-seeds learn-fixed-confidence-gain-10-seeds detection-tracker-20-seeds learn-fixed-wide-20-seeds
+learn-two-10-seeds learn-shift-10-seeds gait-switch-10-seeds noise-10-seeds learn-many-7-10-seeds
+learn-many-7-no-learning-10-seeds learn-many-14-10-seeds learn-many-14-no-learning-10-seeds
+learn-fixed-solver-40-20-seeds aibo-learn-fixed-perturbed"
 dirs=
 for c in $campaigns; do [ -f "$here/$c/summary.json" ] && dirs="$dirs $c"; done
 table=$(cd "$here" && "$bin" sweep table $dirs)
