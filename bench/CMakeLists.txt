@@ -23,9 +23,21 @@ if(HURDLE_BENCH_HAVE_ODE)
   target_link_libraries(hurdle_bench PRIVATE hurdle_quadruped_sim)
 endif()
 
+# Opt-in: the benchmarks (not the library target) for this machine's
+# instruction set, to compare an update against the peak it could reach.
+option(HURDLE_BENCH_NATIVE "Compile the benchmarks with -march=native" OFF)
+if(HURDLE_BENCH_NATIVE)
+  # GCC 12's AVX-512 headers (_mm512_undefined_pd's self-initialised __Y)
+  # trip -Wmaybe-uninitialized in every Eigen packet op: ~1000 false alarms.
+  target_compile_options(hurdle_bench PRIVATE -march=native -Wno-maybe-uninitialized)
+endif()
+
 # Recorded in the JSON context so a result file says how it was built.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" hurdle_bench_bt)
 set(hurdle_bench_flags "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${hurdle_bench_bt}}")
+if(HURDLE_BENCH_NATIVE)
+  string(APPEND hurdle_bench_flags " -march=native")
+endif()
 string(STRIP "${hurdle_bench_flags}" hurdle_bench_flags)
 target_compile_definitions(hurdle_bench PRIVATE
   "HURDLE_BENCH_BUILD=\"${CMAKE_BUILD_TYPE}: ${hurdle_bench_flags}\"")

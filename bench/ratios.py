@@ -82,11 +82,11 @@ def fmt(v, digits=0):
     return f"{v:.{digits}f}"
 
 
-def phase_table(runs, peak):
+def phase_table(runs, peak, isa):
     names = sorted({n for n in runs if n.startswith("phase/hurdle/")})
     print("| predictor / rate / gain | size | hurdle ns | naive ns | naive/hurdle | flops | GFLOP/s | "
-          "% peak (AVX-512 FMA) | % peak (SSE2) | ns at peak | p99 ns | max ns |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          f"% peak ({isa}, the build's) | % peak (AVX-512 FMA) | % peak (SSE2) | ns at peak | p99 ns | max ns |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for n in names:
         parts = n.split("/")
         combo, size = "/".join(parts[2:5]), parts[5]
@@ -96,8 +96,10 @@ def phase_table(runs, peak):
         gf = flops / h if h else None  # flop per ns = GFLOP/s
         p512 = peak.get("avx512_fma")
         psse = peak.get("sse2")
+        pown = peak.get(isa)
         print(f"| {combo} | {size} | {fmt(h)} | {fmt(b)} | {fmt(b / h if b and h else None, 1)} | {fmt(flops)} | "
-              f"{fmt(gf, 2)} | {fmt(100 * gf * 1e9 / p512 if p512 else None, 1)} | "
+              f"{fmt(gf, 2)} | {fmt(100 * gf * 1e9 / pown if pown else None, 1)} | "
+              f"{fmt(100 * gf * 1e9 / p512 if p512 else None, 1)} | "
               f"{fmt(100 * gf * 1e9 / psse if psse else None, 1)} | {fmt(flops / p512 * 1e9 if p512 else None, 1)} | "
               f"{fmt(worst(runs, n, 'p99_ns'))} | {fmt(worst(runs, n, 'max_ns'))} |")
 
@@ -200,7 +202,9 @@ def main():
     if clock:
         print(f"clock (dependent adds): {clock / 1e9:.2f} GHz; measured peaks: " +
               ", ".join(f"{k} {v / 1e9:.1f} GFLOP/s" for k, v in peak.items()) + "\n")
-    phase_table(runs, peak)
+    # The instruction set the benchmarks were compiled for (support/main.cpp).
+    isa = ctx.get("hurdle.build_isa", "sse2")
+    phase_table(runs, peak, isa)
     print()
     newton_vs_lms(runs)
     print()

@@ -177,6 +177,10 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
                   "T_s of Eq. 3.26, s: stretches the STM cells' rise and decay times")
       ->capture_default_str()
       ->check(CLI::Range(1e-3, 100.0));
+  app->add_option("--stm-tau-rise", o.learner.stm_tau_rise,
+                  "r of Eq. 3.26: tau_stm / T_s while x_act > x_stm, how fast a memory rises (the dissertation's 1)")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 3.0));
   app->add_option("--max-modulation", o.learner.max_stride_modulation,
                   "bound on the stride modulation k_bl bl, rad (default: none)")
       ->check(CLI::Range(1e-6, 10.0));

@@ -44,6 +44,7 @@ struct LearnerSettings {
   double max_weight_norm = 1.0;
   double tau_bl = 0.2;            ///< tau_bl of (3.30), s (the library's default)
   double stm_time_scale = 1.0;    ///< T_s of (3.26), s (the library's default)
+  double stm_tau_rise = 1.0;      ///< r of (3.26): tau_stm / T_s while the activation exceeds the memory
   /// Bound on k_bl bl, rad (infinite: none; hurdle::Controller::Params::max_stride_modulation).
   double max_stride_modulation = std::numeric_limits<double>::infinity();
   /// What arms the step-over reflex: "distance" (the simulator's true
@@ -94,6 +95,7 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.map.max_weight_norm = ls.max_weight_norm;
   p.map.tau_bl = ls.tau_bl;
   p.map.stm_time_scale = ls.stm_time_scale;
+  p.map.stm_tau_rise = ls.stm_tau_rise;
   p.max_stride_modulation = ls.max_stride_modulation;
   return p;
 }
