@@ -178,10 +178,11 @@ TEST_CASE("learn-fixed: learned in at least 15 of 20 runs over a stride, 4 seeds
   // heading per trial). Learned: no signal and every trial cleared in the
   // last 6 of 12 trials. The goal is >= 95 % over a stride in a campaign
   // (docs/learning.md). By this criterion, read off the first 12 trials of
-  // the campaigns' 30-trial runs at these five starts, a run fails alone
-  // 5-6 % of the time (5 of 100, 3 of 50, 1 of 18 runs), and single runs
-  // flip with an ulp: at p = 0.06, 6 or more of 20 fail with probability
-  // 0.1 %, while a rate of 50 % passes with probability ~2 %.
+  // the default's campaign (results/learn-fixed-solver-20-20-seeds, 20
+  // seeds) at these five starts, a run fails 13 % of the time (13 of 100),
+  // and single runs flip with an ulp: at p = 0.13, 6 or more of 20 fail
+  // with probability 3.7 %, while a rate of 50 % passes with probability
+  // 2.1 %.
   // Without learning the same starts must leave something to learn, and
   // learning must at least halve the late signals.
   const double distances[] = {4.1, 4.3, 4.5, 4.7, 4.9};
