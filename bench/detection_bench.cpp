@@ -113,15 +113,12 @@ void register_combination() {
   }
 }
 
-template <class P, class R>
-void register_gains() {
-  register_combination<P, R, hurdle::GaussianGain>();
-  register_combination<P, R, hurdle::ConfidenceGain>();
-}
+// Every pair DetectionStage accepts: ConfidenceGain needs ConfidenceRate's beta.
 template <class P>
 void register_rates() {
-  register_gains<P, hurdle::ConstantRate>();
-  register_gains<P, hurdle::ConfidenceRate>();
+  register_combination<P, hurdle::ConstantRate, hurdle::GaussianGain>();
+  register_combination<P, hurdle::ConfidenceRate, hurdle::GaussianGain>();
+  register_combination<P, hurdle::ConfidenceRate, hurdle::ConfidenceGain>();
 }
 
 const bool registered = [] {

@@ -29,8 +29,12 @@ template class hurdle::Controller<Nlms, ConfidenceRate, GaussianGain>;
 template class hurdle::Controller<Rls, ConfidenceRate, GaussianGain>;
 template class hurdle::Controller<Lms, ConstantRate, GaussianGain>;
 template class hurdle::Controller<Lms, ConfidenceRate, ConfidenceGain>;
-template class hurdle::Controller<Newton, ConstantRate, ConfidenceGain>;
-template class hurdle::DetectionStage<Rls, ConstantRate, ConfidenceGain>;
+template class hurdle::Controller<Newton, ConfidenceRate, ConfidenceGain>;
+template class hurdle::DetectionStage<Rls, ConfidenceRate, ConfidenceGain>;
+// ConfidenceGain reads beta, which ConstantRate does not have: DetectionStage
+// refuses that pair at compile time (detection.hpp).
+static_assert(hurdle::gain_needs_confidence_v<ConfidenceGain> && !hurdle::rate_has_confidence_v<ConstantRate>);
+static_assert(!hurdle::gain_needs_confidence_v<GaussianGain> && hurdle::rate_has_confidence_v<ConfidenceRate>);
 
 namespace {
 

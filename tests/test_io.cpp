@@ -282,12 +282,12 @@ TEST_CASE("the state file has the documented layout", "[io]") {
 
 TEST_CASE("save, load into a fresh controller, continue: bit-identical to never stopping", "[io]") {
   SECTION("Lms, confidence rate, Gaussian gain") { check_round_trip_and_continue<Controller<Lms, ConfidenceRate, GaussianGain>>(); }
-  SECTION("Lms, constant rate, confidence gain") { check_round_trip_and_continue<Controller<Lms, ConstantRate, ConfidenceGain>>(); }
+  SECTION("Lms, confidence rate, confidence gain") { check_round_trip_and_continue<Controller<Lms, ConfidenceRate, ConfidenceGain>>(); }
   SECTION("Nlms, confidence rate, confidence gain") { check_round_trip_and_continue<Controller<Nlms, ConfidenceRate, ConfidenceGain>>(); }
   SECTION("Newton, confidence rate, Gaussian gain") { check_round_trip_and_continue<Controller<Newton, ConfidenceRate, GaussianGain>>(); }
   SECTION("Newton, constant rate, Gaussian gain") { check_round_trip_and_continue<Controller<Newton, ConstantRate, GaussianGain>>(); }
   SECTION("Rls, confidence rate, Gaussian gain") { check_round_trip_and_continue<Controller<Rls, ConfidenceRate, GaussianGain>>(); }
-  SECTION("Rls, constant rate, confidence gain") { check_round_trip_and_continue<Controller<Rls, ConstantRate, ConfidenceGain>>(); }
+  SECTION("Rls, confidence rate, confidence gain") { check_round_trip_and_continue<Controller<Rls, ConfidenceRate, ConfidenceGain>>(); }
 }
 
 TEST_CASE("file-path save and load", "[io]") {

@@ -265,11 +265,9 @@ void check_detection_never_allocates() {
 template <class P>
 void check_all_rates_and_gains() {
   check_controller_never_allocates<P, ConstantRate, GaussianGain>();
-  check_controller_never_allocates<P, ConstantRate, ConfidenceGain>();
   check_controller_never_allocates<P, ConfidenceRate, GaussianGain>();
   check_controller_never_allocates<P, ConfidenceRate, ConfidenceGain>();
   check_detection_never_allocates<P, ConstantRate, GaussianGain>();
-  check_detection_never_allocates<P, ConstantRate, ConfidenceGain>();
   check_detection_never_allocates<P, ConfidenceRate, GaussianGain>();
   check_detection_never_allocates<P, ConfidenceRate, ConfidenceGain>();
 }
@@ -639,7 +637,7 @@ TEST_CASE("every described parameter is refused outside its bounds, naming it", 
     CHECK(hurdle::testing::leaves(p).size() > 60);
   };
   check(std::common_type<Controller<Lms, ConfidenceRate, GaussianGain>>{});
-  check(std::common_type<Controller<Nlms, ConstantRate, ConfidenceGain>>{});
+  check(std::common_type<Controller<Nlms, ConfidenceRate, ConfidenceGain>>{});
   check(std::common_type<Controller<Newton, ConfidenceRate, ConfidenceGain>>{});
   check(std::common_type<Controller<Rls, ConstantRate, GaussianGain>>{});
 }
@@ -799,11 +797,11 @@ TEST_CASE("every accepted extreme parameter keeps the controller finite", "[reli
   check_extreme_parameters<Controller<Lms, ConstantRate, GaussianGain>>(accepted);
   check_extreme_parameters<Controller<Lms, ConfidenceRate, ConfidenceGain>>(accepted);
   check_extreme_parameters<Controller<Nlms, ConfidenceRate, GaussianGain>>(accepted);
-  check_extreme_parameters<Controller<Nlms, ConstantRate, ConfidenceGain>>(accepted);
+  check_extreme_parameters<Controller<Nlms, ConstantRate, GaussianGain>>(accepted);
   check_extreme_parameters<Controller<Newton, ConfidenceRate, GaussianGain>>(accepted);
-  check_extreme_parameters<Controller<Newton, ConstantRate, ConfidenceGain>>(accepted);
+  check_extreme_parameters<Controller<Newton, ConfidenceRate, ConfidenceGain>>(accepted);
   check_extreme_parameters<Controller<Rls, ConfidenceRate, GaussianGain>>(accepted);
-  check_extreme_parameters<Controller<Rls, ConstantRate, ConfidenceGain>>(accepted);
+  check_extreme_parameters<Controller<Rls, ConfidenceRate, ConfidenceGain>>(accepted);
   INFO(accepted << " configurations accepted");
   CHECK(accepted > 2000);
 }

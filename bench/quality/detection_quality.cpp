@@ -2,8 +2,8 @@
 /// @file
 /// Detection quality with ground truth (bench/README.md, "Detection quality"):
 /// synthetic strides whose obstacle cells are known, for every predictor x
-/// rate schedule x gain rule, at several range-noise levels and across a gait
-/// switch. Not a timing: it prints a table and writes the ROC points that
+/// rate + gain pair DetectionStage accepts, at several range-noise levels and
+/// across a gait switch. Not a timing: it prints a table and writes the ROC points that
 /// bench/quality/plot_roc.py draws.
 ///
 /// The world, unlike the tests' sinusoids (tests/support/synthetic_stride.hpp)
@@ -266,19 +266,15 @@ int main(int argc, char** argv) {
   combination<Lms, ConfidenceRate, GaussianGain>("Lms/ConfidenceRate/GaussianGain", seeds, results);
   combination<Lms, ConstantRate, GaussianGain>("Lms/ConstantRate/GaussianGain", seeds, results);
   combination<Lms, ConfidenceRate, ConfidenceGain>("Lms/ConfidenceRate/ConfidenceGain", seeds, results);
-  combination<Lms, ConstantRate, ConfidenceGain>("Lms/ConstantRate/ConfidenceGain", seeds, results);
   combination<Nlms, ConfidenceRate, GaussianGain>("Nlms/ConfidenceRate/GaussianGain", seeds, results);
   combination<Nlms, ConstantRate, GaussianGain>("Nlms/ConstantRate/GaussianGain", seeds, results);
   combination<Nlms, ConfidenceRate, ConfidenceGain>("Nlms/ConfidenceRate/ConfidenceGain", seeds, results);
-  combination<Nlms, ConstantRate, ConfidenceGain>("Nlms/ConstantRate/ConfidenceGain", seeds, results);
   combination<Newton, ConfidenceRate, GaussianGain>("Newton/ConfidenceRate/GaussianGain", seeds, results);
   combination<Newton, ConstantRate, GaussianGain>("Newton/ConstantRate/GaussianGain", seeds, results);
   combination<Newton, ConfidenceRate, ConfidenceGain>("Newton/ConfidenceRate/ConfidenceGain", seeds, results);
-  combination<Newton, ConstantRate, ConfidenceGain>("Newton/ConstantRate/ConfidenceGain", seeds, results);
   combination<Rls, ConfidenceRate, GaussianGain>("Rls/ConfidenceRate/GaussianGain", seeds, results);
   combination<Rls, ConstantRate, GaussianGain>("Rls/ConstantRate/GaussianGain", seeds, results);
   combination<Rls, ConfidenceRate, ConfidenceGain>("Rls/ConfidenceRate/ConfidenceGain", seeds, results);
-  combination<Rls, ConstantRate, ConfidenceGain>("Rls/ConstantRate/ConfidenceGain", seeds, results);
 
   std::ofstream roc_out(roc_file);
   if (!roc_out) {

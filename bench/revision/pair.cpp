@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
     if (want("phase/Nlms")) phase_pair<o::DetectionStage<o::Nlms, o::ConfidenceRate, o::GaussianGain>, n::DetectionStage<n::Nlms, n::ConfidenceRate, n::GaussianGain>>("Nlms/ConfidenceRate/GaussianGain", size);
     if (want("phase/Newton")) phase_pair<o::DetectionStage<o::Newton, o::ConfidenceRate, o::GaussianGain>, n::DetectionStage<n::Newton, n::ConfidenceRate, n::GaussianGain>>("Newton/ConfidenceRate/GaussianGain", size);
     if (want("phase/Rls")) phase_pair<o::DetectionStage<o::Rls, o::ConfidenceRate, o::GaussianGain>, n::DetectionStage<n::Rls, n::ConfidenceRate, n::GaussianGain>>("Rls/ConfidenceRate/GaussianGain", size);
-    if (want("phase/LmsCG")) phase_pair<o::DetectionStage<o::Lms, o::ConstantRate, o::ConfidenceGain>, n::DetectionStage<n::Lms, n::ConstantRate, n::ConfidenceGain>>("LmsCG/ConstantRate/ConfidenceGain", size);
+    if (want("phase/LmsCG")) phase_pair<o::DetectionStage<o::Lms, o::ConfidenceRate, o::ConfidenceGain>, n::DetectionStage<n::Lms, n::ConfidenceRate, n::ConfidenceGain>>("LmsCG/ConfidenceRate/ConfidenceGain", size);
     if (want("tick/Lms")) tick_pair<o::Controller<>, n::Controller<>>("Lms", size);
     if (want("tick/Newton")) tick_pair<o::Controller<o::Newton>, n::Controller<n::Newton>>("Newton", size);
     if (want("tick/Nlms")) tick_pair<o::Controller<o::Nlms>, n::Controller<n::Nlms>>("Nlms", size);

@@ -58,6 +58,9 @@ class DetectionStage {
                 "hurdle/predict/rate_concept.hpp)");
   static_assert(is_gain_rule_v<GainT>,
                 "DetectionStage: the third argument must model hurdle::GainRule (read hurdle/novelty/concept.hpp)");
+  static_assert(!gain_needs_confidence_v<GainT> || rate_has_confidence_v<RateT>,
+                "DetectionStage: this gain rule reads the confidence beta, and this rate schedule has none "
+                "(beta = 0: every gain decays to its minimum and no cell ever detects); use ConfidenceRate");
 
  public:
   using Predictor = PredictorT;

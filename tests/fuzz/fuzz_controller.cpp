@@ -306,10 +306,12 @@ void run_stream(Bytes& b) {
 
 template <class P, class R>
 void pick_gain(Bytes& b, std::uint8_t k) {
-  if (k & 1) {
+  // ConfidenceGain needs a rate with a confidence (detection.hpp refuses
+  // ConstantRate with it), so the constant rate always gets the Gaussian gain.
+  if ((k & 1) || !hurdle::rate_has_confidence_v<R>) {
     run_stream<hurdle::Controller<P, R, hurdle::GaussianGain>>(b);
   } else {
-    run_stream<hurdle::Controller<P, R, hurdle::ConfidenceGain>>(b);
+    if constexpr (hurdle::rate_has_confidence_v<R>) run_stream<hurdle::Controller<P, R, hurdle::ConfidenceGain>>(b);
   }
 }
 template <class P>

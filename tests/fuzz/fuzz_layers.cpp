@@ -3,7 +3,7 @@
 /// libFuzzer harness: fuzzed calls straight into the layers a user may compose: the detection stage, each predictor, the map, the raw layer and the CPG.
 //
 // The first byte picks the target: a DetectionStage over Lms, Nlms, Newton or
-// Rls (with ConfidenceRate/GaussianGain or ConstantRate/ConfidenceGain), one
+// Rls (with ConfidenceRate/GaussianGain or ConfidenceRate/ConfidenceGain), one
 // of the four predictors called directly (observe, predict, learn in any
 // order), the StmMap (set_novelty, integrate, learn), the StrideDivider
 // (add, take) or the HopfCpg (step, joint_targets, setters). Then a stream of
@@ -304,9 +304,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 1: fuzz_stage<DetectionStage<Nlms, ConfidenceRate, GaussianGain>>(in); break;
     case 2: fuzz_stage<DetectionStage<Newton, ConfidenceRate, GaussianGain>>(in); break;
     case 3: fuzz_stage<DetectionStage<Rls, ConfidenceRate, GaussianGain>>(in); break;
-    case 4: fuzz_stage<DetectionStage<Lms, ConstantRate, ConfidenceGain>>(in); break;
-    case 5: fuzz_stage<DetectionStage<Newton, ConstantRate, ConfidenceGain>>(in); break;
-    case 6: fuzz_stage<DetectionStage<Rls, ConstantRate, ConfidenceGain>>(in); break;
+    case 4: fuzz_stage<DetectionStage<Lms, ConfidenceRate, ConfidenceGain>>(in); break;
+    case 5: fuzz_stage<DetectionStage<Newton, ConfidenceRate, ConfidenceGain>>(in); break;
+    case 6: fuzz_stage<DetectionStage<Rls, ConfidenceRate, ConfidenceGain>>(in); break;
     case 7: fuzz_predictor<Lms>(in); break;
     case 8: fuzz_predictor<Nlms>(in); break;
     case 9: fuzz_predictor<Newton>(in); break;

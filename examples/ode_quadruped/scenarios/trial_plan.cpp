@@ -177,30 +177,6 @@ std::string parts_string(unsigned parts) {
   return s.empty() ? "-" : s;
 }
 
-/// The learner's, reflex's and trials' settings in effect (after a
-/// scenario's own defaults), so a summary says what produced it.
-nlohmann::json settings_json(const Options& o) {
-  const auto finite_or_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
-  return {{"robot", o.robot.model ? o.robot.model->json_path : std::string()},
-          {"reflex_hip", o.gait.reflex_hip},
-          {"reflex_knee", o.gait.reflex_knee},
-          {"reflex_hip_hold", o.gait.reflex_hip_hold},
-          {"reflex_distance", o.trial.reflex_k},
-          {"reflex_hysteresis", o.gait.reflex_hysteresis},
-          {"gap_strides", o.trial.gap_strides},
-          {"threshold", o.learner.threshold},
-          {"stride_gain", o.learner.stride_gain},
-          {"alpha_stm", o.learner.alpha_stm},
-          {"stm_c", o.learner.stm_c},
-          {"min_weight_norm", o.learner.min_weight_norm},
-          {"max_weight_norm", o.learner.max_weight_norm},
-          {"max_stride_modulation", finite_or_null(o.learner.max_stride_modulation)},
-          {"tau_bl", o.learner.tau_bl},
-          {"stm_time_scale", o.learner.stm_time_scale},
-          {"phases", o.learner.phases},
-          {"noise", o.range.lookup.noise_scale}};
-}
-
 nlohmann::json trial_json(const TrialResult& r) {
   return {{"index", r.index},
           {"distance", r.distance},
@@ -368,7 +344,6 @@ Outcome run_trials(const Options& o, const Plan& plan, std::ostream& out, std::o
                        {"reflexes_beyond_2L", far_reflexes},
                        {"warm_up_strides", static_cast<int>(warm_up_strides)},
                        {"warm_up_reflexes", warm_up_reflexes}};
-  j["settings"] = settings_json(o);
   j["trials"] = nlohmann::json::array();
   for (const auto& r : res.trials) j["trials"].push_back(trial_json(r));
   res.json = j.dump(2);

@@ -31,6 +31,10 @@ namespace hurdle {
 ///                             and beta on every call (bad_phase, bad_size),
 ///                             changing nothing on a refusal
 ///   cg.gains()                -> const Vector&, g per cell (flat cell index)
+///   G::needs_confidence       optional static constexpr bool: true if F
+///                             reads beta, so the rate schedule must have a
+///                             confidence (rate_has_confidence_v); false
+///                             when absent
 ///   g.visit_state(v)          calls v("name", member) or v("name", member,
 ///                             rule) for every learned member, its own name
 ///                             only (a composition prefixes it; StateRule: what
@@ -57,6 +61,15 @@ struct is_gain_rule<
 
 template <class G>
 inline constexpr bool is_gain_rule_v = is_gain_rule<G>::value;
+
+/// G::needs_confidence, false when G does not declare it.
+template <class G, class = void>
+struct gain_needs_confidence : std::false_type {};
+template <class G>
+struct gain_needs_confidence<G, std::void_t<decltype(G::needs_confidence)>>
+    : std::bool_constant<G::needs_confidence> {};
+template <class G>
+inline constexpr bool gain_needs_confidence_v = gain_needs_confidence<G>::value;
 
 #if HURDLE_HAS_CONCEPTS
 template <class G>

@@ -14,11 +14,15 @@ namespace hurdle {
 /// F = beta - 1/2. Because beta reacts only to a persistent error (Eq. 3.19
 /// averages N iterations), the gain drops only after several large errors:
 /// it lets a gait change's errors through for several strides (Fig. 5.16).
-/// Needs a schedule with a confidence (ConfidenceRate); with ConstantRate,
-/// beta = 0 and every gain decays to min_gain. Models hurdle::GainRule.
+/// Needs a schedule with a confidence (ConfidenceRate): with ConstantRate
+/// beta = 0 and every gain would decay to min_gain, never detecting
+/// (bench/README.md, "Detection quality"), so DetectionStage refuses that
+/// pair at compile time. Models hurdle::GainRule.
 class ConfidenceGain {
  public:
   static constexpr const char* name = "ConfidenceGain";
+  /// F = beta - 1/2 reads the rate schedule's confidence.
+  static constexpr bool needs_confidence = true;
 
   struct Params {
     GainBounds bounds;

@@ -30,6 +30,8 @@ inline Scalar experience(Scalar n) noexcept {
 class ConstantRate {
  public:
   static constexpr const char* name = "ConstantRate";
+  /// confidence() is always 0 (rate_concept.hpp).
+  static constexpr bool has_confidence = false;
 
   struct Params {
     Scalar scale = 1.0;

@@ -33,6 +33,10 @@ namespace hurdle {
 ///                             bad_value), changing nothing on a refusal
 ///   cs.confidence()           -> const Vector&, beta per cell (flat cell
 ///                             index), in [0, 1]; 0 for schedules without one
+///   S::has_confidence         optional static constexpr bool: false for a
+///                             schedule whose confidence() is always 0 (a
+///                             gain rule that reads beta cannot work with
+///                             it); true when absent
 ///   s.visit_state(v)          calls v("name", member) or v("name", member,
 ///                             rule) for every learned member, its own name
 ///                             only (a composition prefixes it; StateRule: what
@@ -57,6 +61,14 @@ struct is_rate_schedule<
 
 template <class S>
 inline constexpr bool is_rate_schedule_v = is_rate_schedule<S>::value;
+
+/// S::has_confidence, true when S does not declare it.
+template <class S, class = void>
+struct rate_has_confidence : std::true_type {};
+template <class S>
+struct rate_has_confidence<S, std::void_t<decltype(S::has_confidence)>> : std::bool_constant<S::has_confidence> {};
+template <class S>
+inline constexpr bool rate_has_confidence_v = rate_has_confidence<S>::value;
 
 #if HURDLE_HAS_CONCEPTS
 template <class S>
