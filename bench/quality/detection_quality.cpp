@@ -248,18 +248,27 @@ int main(int argc, char** argv) {
           "(default detection_quality_roc.csv) for bench/quality/plot_roc.py.\n");
       return 0;
     }
-    if (a == "--seeds" && k + 1 < argc) {
+    if ((a == "--seeds" || a == "--roc") && k + 1 >= argc) {
+      std::fprintf(stderr, "hurdle_detection_quality: %s needs a value (see --help)\n", a.c_str());
+      return 2;
+    }
+    if (a == "--seeds") {
       seeds = std::atoi(argv[++k]);
       if (seeds < 1 || seeds > 1000) {
         std::fprintf(stderr, "hurdle_detection_quality: --seeds must be in [1, 1000] (got %s)\n", argv[k]);
         return 2;
       }
-    } else if (a == "--roc" && k + 1 < argc) {
+    } else if (a == "--roc") {
       roc_file = argv[++k];
     } else {
       std::fprintf(stderr, "hurdle_detection_quality: unknown argument '%s' (see --help)\n", a.c_str());
       return 2;
     }
+  }
+  std::ofstream roc_out(roc_file);  // opened before the run, so a bad path fails at once
+  if (!roc_out) {
+    std::fprintf(stderr, "hurdle_detection_quality: cannot write '%s'\n", roc_file.c_str());
+    return 2;
   }
   using namespace hurdle;
   std::vector<Result> results;
@@ -276,11 +285,6 @@ int main(int argc, char** argv) {
   combination<Rls, ConstantRate, GaussianGain>("Rls/ConstantRate/GaussianGain", seeds, results);
   combination<Rls, ConfidenceRate, ConfidenceGain>("Rls/ConfidenceRate/ConfidenceGain", seeds, results);
 
-  std::ofstream roc_out(roc_file);
-  if (!roc_out) {
-    std::fprintf(stderr, "hurdle_detection_quality: cannot write '%s'\n", roc_file.c_str());
-    return 2;
-  }
   roc_out << "combination,noise,threshold,tpr,fpr,auc\n";
   std::printf("| combination | noise | detected, depth");
   for (double d : kDepths) std::printf(" %.2g", d);
