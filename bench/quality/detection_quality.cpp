@@ -226,11 +226,20 @@ Roc roc(const Result& r) {
 }
 
 template <class P, class R, class G>
-void combination(const char* name, int seeds, std::vector<Result>& results) {
+void combination(int seeds, std::vector<Result>& results) {
+  const std::string name = std::string(P::name) + "/" + R::name + "/" + G::name;
   for (double noise : kNoise) {
     results.emplace_back();
-    run<DetectionStage<P, R, G>>(name, noise, seeds, results.back());
+    run<DetectionStage<P, R, G>>(name.c_str(), noise, seeds, results.back());
   }
+}
+
+/// The rate + gain pairs DetectionStage accepts (ConfidenceGain needs a confidence).
+template <class P>
+void predictor_rows(int seeds, std::vector<Result>& results) {
+  combination<P, hurdle::ConfidenceRate, hurdle::GaussianGain>(seeds, results);
+  combination<P, hurdle::ConstantRate, hurdle::GaussianGain>(seeds, results);
+  combination<P, hurdle::ConfidenceRate, hurdle::ConfidenceGain>(seeds, results);
 }
 
 }  // namespace
@@ -272,18 +281,10 @@ int main(int argc, char** argv) {
   }
   using namespace hurdle;
   std::vector<Result> results;
-  combination<Lms, ConfidenceRate, GaussianGain>("Lms/ConfidenceRate/GaussianGain", seeds, results);
-  combination<Lms, ConstantRate, GaussianGain>("Lms/ConstantRate/GaussianGain", seeds, results);
-  combination<Lms, ConfidenceRate, ConfidenceGain>("Lms/ConfidenceRate/ConfidenceGain", seeds, results);
-  combination<Nlms, ConfidenceRate, GaussianGain>("Nlms/ConfidenceRate/GaussianGain", seeds, results);
-  combination<Nlms, ConstantRate, GaussianGain>("Nlms/ConstantRate/GaussianGain", seeds, results);
-  combination<Nlms, ConfidenceRate, ConfidenceGain>("Nlms/ConfidenceRate/ConfidenceGain", seeds, results);
-  combination<Newton, ConfidenceRate, GaussianGain>("Newton/ConfidenceRate/GaussianGain", seeds, results);
-  combination<Newton, ConstantRate, GaussianGain>("Newton/ConstantRate/GaussianGain", seeds, results);
-  combination<Newton, ConfidenceRate, ConfidenceGain>("Newton/ConfidenceRate/ConfidenceGain", seeds, results);
-  combination<Rls, ConfidenceRate, GaussianGain>("Rls/ConfidenceRate/GaussianGain", seeds, results);
-  combination<Rls, ConstantRate, GaussianGain>("Rls/ConstantRate/GaussianGain", seeds, results);
-  combination<Rls, ConfidenceRate, ConfidenceGain>("Rls/ConfidenceRate/ConfidenceGain", seeds, results);
+  predictor_rows<Lms>(seeds, results);
+  predictor_rows<Nlms>(seeds, results);
+  predictor_rows<Newton>(seeds, results);
+  predictor_rows<Rls>(seeds, results);
 
   roc_out << "combination,noise,threshold,tpr,fpr,auc\n";
   std::printf("| combination | noise | detected, depth");
