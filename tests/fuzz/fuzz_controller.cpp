@@ -308,11 +308,10 @@ template <class P, class R>
 void pick_gain(Bytes& b, std::uint8_t k) {
   // ConfidenceGain needs a rate with a confidence (detection.hpp refuses
   // ConstantRate with it), so the constant rate always gets the Gaussian gain.
-  if ((k & 1) || !hurdle::rate_has_confidence_v<R>) {
-    run_stream<hurdle::Controller<P, R, hurdle::GaussianGain>>(b);
-  } else {
-    if constexpr (hurdle::rate_has_confidence_v<R>) run_stream<hurdle::Controller<P, R, hurdle::ConfidenceGain>>(b);
+  if constexpr (hurdle::rate_has_confidence_v<R>) {
+    if (!(k & 1)) return run_stream<hurdle::Controller<P, R, hurdle::ConfidenceGain>>(b);
   }
+  run_stream<hurdle::Controller<P, R, hurdle::GaussianGain>>(b);
 }
 template <class P>
 void pick_rate(Bytes& b, std::uint8_t k) {
