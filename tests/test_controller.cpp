@@ -280,7 +280,53 @@ std::vector<Scalar> reflex_hip_change(bool ignores_modulation, Scalar max_modula
   }
   return change;
 }
+
+/// max |x_stm| over the map after each of 2000 ticks of the spy CPG, with
+/// every memory set to 0.5 at the start and the reflex armed at once.
+std::vector<Scalar> memory_through_a_step_over(bool forget_after_reflex) {
+  using Spied = Controller<Lms, ConfidenceRate, GaussianGain, StmMap, SpyCpg>;
+  Spied::Params p;
+  p.reflex.hip_hold = 0.1;
+  p.forget_after_reflex = forget_after_reflex;
+  Spied c(p);
+  auto set_memory = [](const char* name, auto& member, auto&&...) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Vector>) {
+      if (std::string(name) == "map.memory" || std::string(name) == "map.activation") member.setConstant(0.5);
+    }
+  };
+  c.visit_state(set_memory);
+  Vector f = Vector::Zero(8), r = Vector::Constant(10, 300.0), q = Vector::Zero(8);
+  TickInput in;
+  in.stride_length = 0.1;
+  in.obstacle_distance = 0.05;
+  std::vector<Scalar> largest;
+  for (int t = 0; t < 2000; ++t) {
+    REQUIRE(c.tick(f, r, in, q).status == TickStatus::ok);
+    largest.push_back(c.map().memory().maxCoeff());
+  }
+  return largest;
+}
 }  // namespace
+
+TEST_CASE("forget_after_reflex: the map's memories are cleared on the tick the step-over's hold ends",
+          "[controller][reflex][forget]") {
+  // The spy's swing is ticks 749-998 (0-based), touchdown at 999; the hip
+  // hold of 0.1 s runs 100 ticks more, so the step-over ends at tick
+  // 1098-1100 (the hold's countdown rounds). The memory, 0.5 at the start,
+  // decays with tau_stm <= 3 s: above 0.5 e^{-1.1 / 2} = 0.29 until then.
+  const auto kept = memory_through_a_step_over(false);
+  const auto cleared = memory_through_a_step_over(true);
+  for (int t = 0; t < 1098; ++t) {
+    CAPTURE(t);
+    CHECK(cleared[t] == kept[t]);
+    CHECK(cleared[t] > 0.29);
+  }
+  for (int t = 1101; t < 2000; ++t) {
+    CAPTURE(t);
+    CHECK(cleared[t] == 0.0);
+    CHECK(kept[t] > 0.2);  // 0.5 e^{-2 / 2}: the dissertation's map only decays
+  }
+}
 
 TEST_CASE("reflex_ignores_modulation: the reflex swing's hip amplitude is A + k_rs whatever bl is",
           "[controller][reflex]") {
@@ -360,6 +406,17 @@ Faked::Params faked_params() {
   return p;
 }
 }  // namespace
+
+TEST_CASE("forget_after_reflex needs a map that can forget", "[controller][config]") {
+  Faked::Params p = faked_params();
+  p.forget_after_reflex = true;
+  try {
+    Faked c(p);
+    FAIL("no ConfigError");
+  } catch (const ConfigError& e) {
+    CHECK(std::string(e.what()).find("forget_after_reflex") != std::string::npos);
+  }
+}
 
 TEST_CASE("with fake policies: each completed phase's signed detections reach the map once, the tick's bin is "
           "integrated",

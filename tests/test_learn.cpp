@@ -31,6 +31,7 @@ using hurdle::GridShape;
 using hurdle::Index;
 using hurdle::Scalar;
 using hurdle::Status;
+using hurdle::Readout;
 using hurdle::StmMap;
 using hurdle::Vector;
 using hurdle_test::Approx;
@@ -450,6 +451,56 @@ TEST_CASE("end to end: a held pattern is learned and bl converges to s_j with ta
     run(m, 1, dt, static_cast<int>(std::lround(0.4 / dt)));
     CHECK(m.output() == Approx(bl1 * std::exp(-2.0)).epsilon(1e-8));
   }
+}
+
+TEST_CASE("Readout::stride: bl follows every phase's memories summed, whatever the phase", "[learn][bl]") {
+  // Phase sums by hand: 0.6 * 0.1 + 0.8 * 0.2 = 0.22, 1 * 0.3 + 0 * 0.4 =
+  // 0.3, 0 (no weights): 0.52 over the stride.
+  for (const Readout readout : {Readout::phase, Readout::stride}) {
+    StmMap::Params p;
+    p.readout = readout;
+    p.tau_bl = 0.2;
+    StmMap m(GridShape{2, 3, 0}, p);
+    set_member(m, "weights", vec({0.6, 0.8, 1.0, 0.0, 0.0, 0.0}));
+    set_member(m, "memory", vec({0.1, 0.2, 0.3, 0.4, 0.5, 0.5}));
+    const bool stride = readout == Readout::stride;
+    CHECK(m.synapse(0) == Approx(stride ? 0.52 : 0.22).epsilon(1e-12));
+    CHECK(m.synapse(1) == Approx(stride ? 0.52 : 0.3).epsilon(1e-12));
+    CHECK(m.synapse(2) == Approx(stride ? 0.52 : 0.0).margin(1e-15));
+    CHECK(m.phase_synapse(2) == 0.0);
+    // One 1 ms tick in phase 2 moves bl from 0 by s (1 - e^{-dt / tau_bl})
+    // (the memory's decay within the tick is second order: < 1e-3 relative).
+    REQUIRE(hurdle_test::ok(m.integrate(2, 1e-3)));
+    CHECK(m.output() == Approx((stride ? 0.52 : 0.0) * (1 - std::exp(-1e-3 / 0.2))).epsilon(1e-3).margin(1e-15));
+  }
+}
+
+TEST_CASE("forget clears activations, memories and held novelty - weights and bl stay", "[learn][forget]") {
+  StmMap::Params p;
+  p.cooldown = 0;
+  StmMap m(GridShape{2, 2, 0}, p);
+  REQUIRE(hurdle_test::ok(m.set_novelty(0, vec({0.3, 0.4}))));
+  run(m, 0, 1e-3, 2000);
+  REQUIRE(m.learn(+1));
+  run(m, 0, 1e-3, 200);
+  const Vector w = m.weights();
+  const Scalar bl = m.output();
+  REQUIRE(bl > 0.0);
+  REQUIRE(m.memory().maxCoeff() > 0.1);
+  m.forget();
+  CHECK(m.activation().isZero(0.0));
+  CHECK(m.memory().isZero(0.0));
+  CHECK(m.held_novelty().isZero(0.0));
+  CHECK(m.weights() == w);
+  CHECK(m.output() == bl);
+  // Nothing is held, so nothing comes back: bl decays to s = 0 with tau_bl.
+  run(m, 0, 1e-3, 200);
+  CHECK(m.memory().isZero(0.0));
+  CHECK(m.output() == Approx(bl * std::exp(-0.2 / p.tau_bl)).epsilon(1e-9));
+  // A new detection is taken up as before.
+  REQUIRE(hurdle_test::ok(m.set_novelty(1, vec({0.5, 0.0}))));
+  run(m, 1, 1e-3, 100);
+  CHECK(m.memory()[2] > 0.0);
 }
 
 TEST_CASE("delta = -1 from zero weights gives a negative bl (a shorter stride)", "[learn][bl]") {

@@ -87,6 +87,15 @@ struct has_invalid_state<T, std::void_t<decltype(std::declval<const T&>().invali
 }  // namespace detail
 template <class T>
 inline constexpr bool has_invalid_state_v = detail::has_invalid_state<T>::value;
+namespace detail {
+template <class T, class = void>
+struct has_forget : std::false_type {};
+template <class T>
+struct has_forget<T, std::void_t<decltype(std::declval<T&>().forget())>> : std::true_type {};
+}  // namespace detail
+/// A LearningMap that can clear its memories (Params::forget_after_reflex).
+template <class T>
+inline constexpr bool has_forget_v = detail::has_forget<T>::value;
 
 template <class PredictorT = Lms, class RateT = ConfidenceRate, class GainT = GaussianGain, class MapT = StmMap,
           class CpgT = HopfCpg>
@@ -139,6 +148,12 @@ class Controller {
     /// reflex fires and would shorten the step over by about as much as the
     /// learning moved the paw (the ODE example: ~1.5 cm of a 7 cm stride).
     bool reflex_ignores_modulation = false;
+    /// true: the map forgets its activations and memories (Map::forget) on
+    /// the tick a step-over ends (the reflex swing and its hip hold are
+    /// over; the stepping paw's touches on the obstacle have come), so the
+    /// memory of the obstacle just passed does not modulate what follows.
+    /// false: the dissertation's, memories decay only (docs/learning.md §17).
+    bool forget_after_reflex = false;
     Scalar stride_length = 0.07;
     Scalar max_dt = 0.05;
     /// The out-of-range rule: a tick with a finite range outside [min_range,
@@ -178,6 +193,9 @@ class Controller {
       v(ParamInfo{"reflex_ignores_modulation", "", "the reflex swing's hip amplitude is A + k_rs whatever k_bl bl is",
                   "", Bounds::any()},
         p.reflex_ignores_modulation);
+      v(ParamInfo{"forget_after_reflex", "", "the map forgets its memories when a step-over ends (swing and hold)", "",
+                  Bounds::any()},
+        p.forget_after_reflex);
       v(ParamInfo{"stride_length", "L", "the usual stride length, when a tick gives none", "m", Bounds::above(0)},
         p.stride_length);
       v(ParamInfo{"max_dt", "", "the longest accepted tick", "s", Bounds::above_up_to(0, 1)}, p.max_dt);
@@ -276,7 +294,11 @@ class Controller {
     // change over one tick. (The exact A + k_rs, through a per-leg
     // modulation, changes closed-loop outcomes beyond rounding; it waits.)
     const Scalar distance = reflex_distance(in.obstacle_distance);
+    const bool was_stepping_over = stepping_over();
     const ReflexBoost boost = reflex_.update(in.dt, distance, stride, cpg_.in_swing(reflex_.leg()));
+    if constexpr (has_forget_v<Map>) {
+      if (params_.forget_after_reflex && was_stepping_over && !stepping_over()) map_.forget();
+    }
     const bool fixed_reflex = params_.reflex_ignores_modulation && boost.hip > 0;
     const Scalar hip_boost = fixed_reflex ? boost.hip - modulation : boost.hip;
     (void)detail::status_of([&] { return cpg_.set_leg_boost(reflex_.leg(), hip_boost, boost.knee); });
@@ -386,11 +408,16 @@ class Controller {
                       "large enough that (max_feature + |feature_offset[k]|) / feature_scale[k] is finite",
                       scale(k));
     }
+    detail::require(!p.forget_after_reflex || has_forget_v<Map>, "Controller", "forget_after_reflex",
+                    "false for a map without forget()", 1);
     detail::require(p.reflex_trigger == ReflexTrigger::distance || p.obstacle.reach.size() == p.shape.sensors,
                     "Controller", "obstacle.reach.size()", "n_s under the detection and both triggers",
                     p.obstacle.reach.size());
     return p;
   }
+
+  /// In the reflex swing or its hip hold.
+  bool stepping_over() const noexcept { return reflex_.active() || reflex_.holding(); }
 
   /// The distance the trigger arms the reflex from (NaN: unknown).
   Scalar reflex_distance(Scalar given) const noexcept {

@@ -226,6 +226,15 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
                   "hurdle::ObstacleTracker; no distance is passed) or both")
       ->capture_default_str()
       ->check(CLI::IsMember({"distance", "detection", "both"}));
+  app->add_option("--readout", o.learner.readout,
+                  "what the map's output bl follows: phase (s_j of Eq. 3.29, the phase the stride is in) or stride "
+                  "(every phase's memories summed, at every tick; docs/learning.md §17)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"phase", "stride"}));
+  app->add_option("--forget-after-reflex", o.learner.forget_after_reflex,
+                  "true: the map clears its memories when a step-over ends (the reflex swing and its hip hold) "
+                  "(false: they decay only, the dissertation's)")
+      ->capture_default_str();
   app->add_option("--perturb", o.perturb.scale,
                   "factor on the physical variations each seed draws: per run paw friction, servo gain, obstacle "
                   "height and depth (+-10 %), per trial start distance (+-3 mm) and heading (+-2 deg); 0: none")

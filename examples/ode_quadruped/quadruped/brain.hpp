@@ -51,6 +51,10 @@ struct LearnerSettings {
   /// distance, the dissertation's), "detection" (the controller's own
   /// detections; the simulator passes no distance) or "both".
   std::string reflex_trigger = "distance";
+  /// What bl follows: "phase" (Eq. 3.29) or "stride" (hurdle::Readout).
+  std::string readout = "phase";
+  /// hurdle::Controller::Params::forget_after_reflex.
+  bool forget_after_reflex = false;
 };
 
 inline hurdle::ReflexTrigger reflex_trigger_of(const std::string& name) {
@@ -96,6 +100,8 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.map.tau_bl = ls.tau_bl;
   p.map.stm_time_scale = ls.stm_time_scale;
   p.map.stm_tau_rise = ls.stm_tau_rise;
+  p.map.readout = ls.readout == "stride" ? hurdle::Readout::stride : hurdle::Readout::phase;
+  p.forget_after_reflex = ls.forget_after_reflex;
   p.max_stride_modulation = ls.max_stride_modulation;
   return p;
 }

@@ -45,6 +45,11 @@ namespace hurdle {
 ///                             rule) for every learned member, its own name
 ///                             only (a composition prefixes it; StateRule: what
 ///                             a loaded value must satisfy)
+/// Optional
+///   m.forget()                noexcept; clears the memory of the pattern
+///                             just passed (activations, memories, held
+///                             novelty), keeping the weights; needed by
+///                             Controller::Params::forget_after_reflex
 /// Models: StmMap.
 template <class M, class = void>
 struct is_learning_map : std::false_type {};

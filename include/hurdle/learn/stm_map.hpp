@@ -15,6 +15,14 @@
 
 namespace hurdle {
 
+/// Which memories the map's output bl follows (StmMap::Params::readout).
+///   phase:  s_j of Eq. 3.29, phase j's n_s cells while the stride is in
+///           phase j: a detection acts at its own phase, one stride later.
+///   stride: s = sum_j s_j, every phase's cells at every tick: a detection
+///           acts from the tick it is made, over the whole stride (a
+///           departure from Eq. 3.29, docs/learning.md §17).
+enum class Readout { phase, stride };
+
 /// Short-term-memory learning map (dissertation section 3.2, Eqs. 3.24-3.30;
 /// docs/equations.md). Models hurdle::LearningMap.
 ///
@@ -27,6 +35,7 @@ namespace hurdle {
 ///   dw_ij = delta x_stm_ij (|w_ij| + c) alpha_stm, then ||w_j|| = 1  (3.27-3.28)
 ///   s_j = sum_i w_ij |x_stm_ij|                                (3.29)
 ///   tau_bl  dbl/dt = -bl + s_j                                 (3.30)
+/// (under Readout::stride, s_j in 3.30 is replaced by sum_j s_j).
 /// With the defaults T_s = 1 s, r = 1, D = 3, k = 100 this is (3.26) as
 /// printed: tau_stm runs from 1 s while the activation is above the memory
 /// to 3 s while it is below, so an approach's pattern is kept for the one
@@ -84,6 +93,7 @@ class StmMap {
     /// (tau_stm = 3 s while the memory is large, tending to 2 s as it nears
     /// the activation 0).
     Scalar memory_floor = 1e-9;
+    Readout readout = Readout::phase;
 
     template <class P, class V, detail::if_params<P, Params> = 0>
     friend void visit_params(P& p, V&& v) {
@@ -111,6 +121,9 @@ class StmMap {
       v(ParamInfo{"memory_floor", "", "activations and memories below it become 0 (0 keeps every tail)", "unit of o",
                   Bounds::at_least(0)},
         p.memory_floor);
+      v(ParamInfo{"readout", "", "bl follows phase j's memories (3.29) or every phase's, summed", "",
+                  Bounds::in(0, 1), "phase|stride"},
+        p.readout);
     }
   };
 
@@ -196,11 +209,35 @@ class StmMap {
     return true;
   }
 
+  /// Clears every activation, memory and held novelty (the pattern of the
+  /// approach just passed); weights, bl and the cool-down are kept. For a
+  /// controller that knows the obstacle is behind (Controller::Params::
+  /// forget_after_reflex), so that its memory does not shape the next one.
+  void forget() noexcept {
+    for (Index m = 0; m < live_count_; ++m) {
+      const Index c = live_(m);
+      held_(c) = act_(c) = stm_(c) = 0;
+      listed_(c) = false;
+    }
+    live_count_ = 0;
+  }
+
   /// bl of (3.30): the stride-length change, to be amplified by k_bl.
   Scalar output() const noexcept { return bl_; }
-  /// s_j of (3.29) for the present memory, j in [0, n_p); NaN for a j outside.
-  /// Saturates at +-DBL_MAX where the sum would overflow (huge memories).
+  /// What bl follows while the stride is in phase j, j in [0, n_p): s_j of
+  /// (3.29) under Readout::phase, sum_j s_j under Readout::stride; NaN for
+  /// a j outside. Saturates at +-DBL_MAX where the sum would overflow.
   Scalar synapse(Index j) const noexcept {
+    if (!detail::valid_phase(shape_, j)) return std::numeric_limits<Scalar>::quiet_NaN();
+    if (params_.readout == Readout::phase) return phase_synapse(j);
+    const Scalar s = w_.dot(stm_.cwiseAbs());
+    if (std::abs(s) <= kLargest) return s;
+    Scalar sum = 0;  // each partial sum clamped, so never inf - inf
+    for (Index k = 0; k < shape_.phases; ++k) sum = std::clamp(sum + phase_synapse(k), -kLargest, kLargest);
+    return sum;
+  }
+  /// s_j of (3.29), phase j's cells only, j in [0, n_p).
+  Scalar phase_synapse(Index j) const noexcept {
     if (!detail::valid_phase(shape_, j)) return std::numeric_limits<Scalar>::quiet_NaN();
     const Index n = shape_.sensors;
     const Scalar s = w_.segment(j * n, n).dot(stm_.segment(j * n, n).cwiseAbs());
