@@ -152,7 +152,7 @@ class Controller {
     /// the tick a step-over ends (the reflex swing and its hip hold are
     /// over; the stepping paw's touches on the obstacle have come), so the
     /// memory of the obstacle just passed does not modulate what follows.
-    /// false: the dissertation's, memories decay only (docs/learning.md §17).
+    /// false: the dissertation's, memories decay only (docs/learning.md §16).
     bool forget_after_reflex = false;
     Scalar stride_length = 0.07;
     Scalar max_dt = 0.05;

@@ -228,7 +228,7 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
       ->check(CLI::IsMember({"distance", "detection", "both"}));
   app->add_option("--readout", o.learner.readout,
                   "what the map's output bl follows: phase (s_j of Eq. 3.29, the phase the stride is in) or stride "
-                  "(every phase's memories summed, at every tick; docs/learning.md §17)")
+                  "(every phase's memories summed, at every tick; docs/learning.md §16)")
       ->capture_default_str()
       ->check(CLI::IsMember({"phase", "stride"}));
   app->add_option("--forget-after-reflex", o.learner.forget_after_reflex,

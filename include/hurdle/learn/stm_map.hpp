@@ -20,7 +20,7 @@ namespace hurdle {
 ///           phase j: a detection acts at its own phase, one stride later.
 ///   stride: s = sum_j s_j, every phase's cells at every tick: a detection
 ///           acts from the tick it is made, over the whole stride (a
-///           departure from Eq. 3.29, docs/learning.md §17).
+///           departure from Eq. 3.29, docs/learning.md §16).
 enum class Readout { phase, stride };
 
 /// Short-term-memory learning map (dissertation section 3.2, Eqs. 3.24-3.30;
