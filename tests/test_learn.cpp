@@ -32,6 +32,7 @@ using hurdle::Index;
 using hurdle::Scalar;
 using hurdle::Status;
 using hurdle::Readout;
+using hurdle::SignalSign;
 using hurdle::StmMap;
 using hurdle::Vector;
 using hurdle_test::Approx;
@@ -473,6 +474,34 @@ TEST_CASE("Readout::stride: bl follows every phase's memories summed, whatever t
     REQUIRE(hurdle_test::ok(m.integrate(2, 1e-3)));
     CHECK(m.output() == Approx((stride ? 0.52 : 0.0) * (1 - std::exp(-1e-3 / 0.2))).epsilon(1e-3).margin(1e-15));
   }
+}
+
+TEST_CASE("SignalSign::response: a signal grows the present response, whichever its delta", "[learn][weights]") {
+  // w_0 = (0.6, 0.8), x_stm = (0.3, 0.4): response 0.5 > 0. By hand, with
+  // alpha 5, c 0.1 and the norm free in [1, 8] (Eq. 3.28):
+  //   +1: (0.6 + 5 0.3 0.7, 0.8 + 5 0.4 0.9) = (1.65, 2.6), norm 3.08, kept;
+  //   -1: (0.6 - 1.05, 0.8 - 1.8) = (-0.45, -1.0), norm 1.10, kept.
+  StmMap::Params p;
+  p.max_weight_norm = 8;
+  for (const SignalSign sign : {SignalSign::touch, SignalSign::response}) {
+    CAPTURE(static_cast<int>(sign));
+    p.signal_sign = sign;
+    StmMap m(GridShape{2, 1, 0}, p);
+    set_member(m, "weights", vec({0.6, 0.8}));
+    set_member(m, "memory", vec({0.3, 0.4}));
+    REQUIRE(m.learn(-1));
+    const bool grown = sign == SignalSign::response;
+    CHECK(m.weights()[0] == Approx(grown ? 1.65 : -0.45).epsilon(1e-12));
+    CHECK(m.weights()[1] == Approx(grown ? 2.6 : -1.0).epsilon(1e-12));
+  }
+  // No response yet (w = 0): the signal's own delta, -c alpha x = (-0.15,
+  // -0.2), rescaled to the floor's unit norm: (-0.6, -0.8).
+  p.signal_sign = SignalSign::response;
+  StmMap fresh(GridShape{2, 1, 0}, p);
+  set_member(fresh, "memory", vec({0.3, 0.4}));
+  REQUIRE(fresh.learn(-1));
+  CHECK(fresh.weights()[0] == Approx(-0.6).epsilon(1e-12));
+  CHECK(fresh.weights()[1] == Approx(-0.8).epsilon(1e-12));
 }
 
 TEST_CASE("forget clears activations, memories and held novelty - weights and bl stay", "[learn][forget]") {

@@ -231,6 +231,11 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
                   "(every phase's memories summed, at every tick; docs/learning.md §16)")
       ->capture_default_str()
       ->check(CLI::IsMember({"phase", "stride"}));
+  app->add_option("--signal-sign", o.learner.signal_sign,
+                  "the sign a learning signal applies with: touch (its own, Eq. 3.28) or response (the present "
+                  "response's, where there is one: every touch grows it; docs/learning.md §16)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"touch", "response"}));
   app->add_option("--forget-after-reflex", o.learner.forget_after_reflex,
                   "true: the map clears its memories when a step-over ends (the reflex swing and its hip hold) "
                   "(false: they decay only, the dissertation's)")

@@ -55,6 +55,8 @@ struct LearnerSettings {
   std::string readout = "phase";
   /// hurdle::Controller::Params::forget_after_reflex.
   bool forget_after_reflex = false;
+  /// The sign a learning signal applies with: "touch" (Eq. 3.28) or "response" (hurdle::SignalSign).
+  std::string signal_sign = "touch";
 };
 
 inline hurdle::ReflexTrigger reflex_trigger_of(const std::string& name) {
@@ -102,6 +104,7 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.map.stm_tau_rise = ls.stm_tau_rise;
   p.map.readout = ls.readout == "stride" ? hurdle::Readout::stride : hurdle::Readout::phase;
   p.forget_after_reflex = ls.forget_after_reflex;
+  p.map.signal_sign = ls.signal_sign == "response" ? hurdle::SignalSign::response : hurdle::SignalSign::touch;
   p.max_stride_modulation = ls.max_stride_modulation;
   return p;
 }

@@ -23,6 +23,14 @@ namespace hurdle {
 ///           departure from Eq. 3.29, docs/learning.md §16).
 enum class Readout { phase, stride };
 
+/// Which sign a learning signal applies with (StmMap::Params::signal_sign).
+///   touch:    its own delta, Eq. 3.28.
+///   response: the sign of the present response sum_ij w_ij |x_stm_ij|
+///             where that is not 0 (else delta): every touch grows the
+///             response the map has, whichever side was touched (a
+///             departure from Eq. 3.28, docs/learning.md §16).
+enum class SignalSign { touch, response };
+
 /// Short-term-memory learning map (dissertation section 3.2, Eqs. 3.24-3.30;
 /// docs/equations.md). Models hurdle::LearningMap.
 ///
@@ -94,6 +102,7 @@ class StmMap {
     /// the activation 0).
     Scalar memory_floor = 1e-9;
     Readout readout = Readout::phase;
+    SignalSign signal_sign = SignalSign::touch;
 
     template <class P, class V, detail::if_params<P, Params> = 0>
     friend void visit_params(P& p, V&& v) {
@@ -124,6 +133,9 @@ class StmMap {
       v(ParamInfo{"readout", "", "bl follows phase j's memories (3.29) or every phase's, summed", "",
                   Bounds::in(0, 1), "phase|stride"},
         p.readout);
+      v(ParamInfo{"signal_sign", "", "a signal applies with its delta (3.28) or the present response's sign", "",
+                  Bounds::in(0, 1), "touch|response"},
+        p.signal_sign);
     }
   };
 
@@ -189,6 +201,10 @@ class StmMap {
   ///         cool-down of a previous signal (one encounter, one signal).
   [[nodiscard]] bool learn(int delta) noexcept {
     if ((delta != 1 && delta != -1) || cooldown_left_ > 0) return false;
+    if (params_.signal_sign == SignalSign::response) {
+      const Scalar response = w_.dot(stm_.cwiseAbs());
+      if (response != 0) delta = response > 0 ? 1 : -1;  // NaN keeps delta
+    }
     const Scalar step = static_cast<Scalar>(delta) * params_.alpha_stm;
     previous_w_ = w_;
     w_.array() += step * stm_.array() * (w_.array().abs() + params_.c);
