@@ -91,9 +91,10 @@ namespace detail {
 template <class T, class = void>
 struct has_forget : std::false_type {};
 template <class T>
-struct has_forget<T, std::void_t<decltype(std::declval<T&>().forget())>> : std::true_type {};
+struct has_forget<T, std::void_t<decltype(std::declval<T&>().forget())>>
+    : std::bool_constant<noexcept(std::declval<T&>().forget())> {};
 }  // namespace detail
-/// A LearningMap that can clear its memories (Params::forget_after_reflex).
+/// A LearningMap that can clear its memories, noexcept (Params::forget_after_reflex).
 template <class T>
 inline constexpr bool has_forget_v = detail::has_forget<T>::value;
 

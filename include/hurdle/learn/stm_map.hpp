@@ -202,7 +202,7 @@ class StmMap {
   [[nodiscard]] bool learn(int delta) noexcept {
     if ((delta != 1 && delta != -1) || cooldown_left_ > 0) return false;
     if (params_.signal_sign == SignalSign::response) {
-      const Scalar response = w_.dot(stm_.cwiseAbs());
+      const Scalar response = stride_sum();
       if (response != 0) delta = response > 0 ? 1 : -1;  // NaN keeps delta
     }
     const Scalar step = static_cast<Scalar>(delta) * params_.alpha_stm;
@@ -246,7 +246,7 @@ class StmMap {
   Scalar synapse(Index j) const noexcept {
     if (!detail::valid_phase(shape_, j)) return std::numeric_limits<Scalar>::quiet_NaN();
     if (params_.readout == Readout::phase) return phase_synapse(j);
-    const Scalar s = w_.dot(stm_.cwiseAbs());
+    const Scalar s = stride_sum();
     if (std::abs(s) <= kLargest) return s;
     Scalar sum = 0;  // each partial sum clamped, so never inf - inf
     for (Index k = 0; k < shape_.phases; ++k) sum = std::clamp(sum + phase_synapse(k), -kLargest, kLargest);
@@ -295,6 +295,9 @@ class StmMap {
     v("bl", self.bl_);
     v("cooldown_left", self.cooldown_left_, StateRule::non_negative);
   }
+
+  /// sum_j s_j = sum_ij w_ij |x_stm_ij| (3.29 over the stride); may overflow.
+  Scalar stride_sum() const noexcept { return w_.dot(stm_.cwiseAbs()); }
 
   /// |d| beyond which the logistic of (3.26) is 0 or 1 in double: e^{-40} = 4e-18.
   static constexpr Scalar kSaturatedKd = 40;
