@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -59,11 +60,17 @@ struct LearnerSettings {
   std::string signal_sign = "touch";
 };
 
-inline hurdle::ReflexTrigger reflex_trigger_of(const std::string& name) {
-  if (name == "distance") return hurdle::ReflexTrigger::distance;
-  if (name == "detection") return hurdle::ReflexTrigger::detection;
-  if (name == "both") return hurdle::ReflexTrigger::both;
-  throw std::invalid_argument("unknown reflex trigger '" + name + "' (distance, detection, both)");
+/// The enum value named `name` among `choices` (in the enum's order), or
+/// std::invalid_argument naming the option and the valid names.
+template <class Enum>
+Enum choice_of(const std::string& name, const char* option, std::initializer_list<const char*> choices) {
+  int k = 0;
+  std::string valid;
+  for (const char* c : choices) {
+    if (name == c) return static_cast<Enum>(k);
+    valid += (k++ ? ", " : "") + std::string(c);
+  }
+  throw std::invalid_argument("unknown " + std::string(option) + " '" + name + "' (" + valid + ")");
 }
 
 /// Controller parameters for this robot.
@@ -85,7 +92,7 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.cpg = cpg_params(gait);
   p.reflex = reflex_params(gait, reflex_k, ls.reflex_cooldown);
   p.reflex_ignores_modulation = gait.reflex_ignores_modulation;
-  p.reflex_trigger = reflex_trigger_of(ls.reflex_trigger);
+  p.reflex_trigger = choice_of<hurdle::ReflexTrigger>(ls.reflex_trigger, "reflex trigger", {"distance", "detection", "both"});
   // The tracker's reach: ray i, at first_angle + i step from the vertical,
   // sees sin(angle) m ahead per m of range; the table's last row gives m per unit.
   const auto& t = range.lookup;
@@ -102,9 +109,9 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.map.tau_bl = ls.tau_bl;
   p.map.stm_time_scale = ls.stm_time_scale;
   p.map.stm_tau_rise = ls.stm_tau_rise;
-  p.map.readout = ls.readout == "stride" ? hurdle::Readout::stride : hurdle::Readout::phase;
+  p.map.readout = choice_of<hurdle::Readout>(ls.readout, "readout", {"phase", "stride"});
   p.forget_after_reflex = ls.forget_after_reflex;
-  p.map.signal_sign = ls.signal_sign == "response" ? hurdle::SignalSign::response : hurdle::SignalSign::touch;
+  p.map.signal_sign = choice_of<hurdle::SignalSign>(ls.signal_sign, "signal sign", {"touch", "response"});
   p.max_stride_modulation = ls.max_stride_modulation;
   return p;
 }
