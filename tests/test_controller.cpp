@@ -308,6 +308,92 @@ std::vector<Scalar> memory_through_a_step_over(bool forget_after_reflex) {
 }
 }  // namespace
 
+namespace {
+struct LiftOff {
+  long signals_before = 0, signals_after = 0;  // learning_signals() before and on the lift-off tick
+  Vector memory, weights;                      // the map's on the lift-off tick
+  Scalar distance = 0;                         // lift_off_distance() then
+  Controller<Lms, ConfidenceRate, GaussianGain, StmMap, SpyCpg> controller;
+};
+
+/// Ticks the spy CPG (stride 0.1 m) with the obstacle `distance` m ahead
+/// until the reflex lifts off (tick 750: armed at once), every memory 0.5
+/// at the start, the map's norm free (its size is the update's).
+LiftOff lift_off_at(Scalar distance, bool lift_off_learning, Scalar max_strength = 4) {
+  using Spied = Controller<Lms, ConfidenceRate, GaussianGain, StmMap, SpyCpg>;
+  Spied::Params p;
+  p.lift_off_learning = lift_off_learning;
+  p.max_signal_strength = max_strength;
+  p.map.min_weight_norm = 1e-9;
+  p.map.max_weight_norm = 1e9;
+  LiftOff out{0, 0, Vector(), Vector(), 0, Spied(p)};
+  Spied& c = out.controller;
+  auto set_memory = [](const char* name, auto& member, auto&&...) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Vector>) {
+      if (std::string(name) == "map.memory" || std::string(name) == "map.activation") member.setConstant(0.5);
+    }
+  };
+  c.visit_state(set_memory);
+  Vector f = Vector::Zero(8), r = Vector::Constant(10, 300.0), q = Vector::Zero(8);
+  TickInput in;
+  in.stride_length = 0.1;
+  in.obstacle_distance = distance;
+  for (int t = 0; t < 1000 && !c.reflex().active(); ++t) {
+    out.signals_before = c.learning_signals();
+    REQUIRE(c.tick(f, r, in, q).status == TickStatus::ok);
+  }
+  REQUIRE(c.reflex().active());
+  out.signals_after = c.learning_signals();
+  out.memory = c.map().memory();
+  out.weights = c.map().weights();
+  out.distance = c.lift_off_distance();
+  return out;
+}
+}  // namespace
+
+TEST_CASE("lift_off_learning: a lift-off off its target is a signal, graded by its distance from it",
+          "[controller][reflex][graded]") {
+  // 0.05 m at a 0.1 m stride: 0.5 L, 0.27 L short of the target 0.77 L,
+  // beyond the tolerance 0.18 L: a -1 ("shorten") of strength 0.27 / 0.18
+  // = 1.5 on the lift-off tick; from w = 0 that is w = -1.5 alpha c x_stm
+  // (Eq. 3.28, alpha 5, c 0.1).
+  const LiftOff off = lift_off_at(0.05, true);
+  CHECK(off.distance == Approx(0.5));
+  CHECK(off.signals_before == 0);
+  CHECK(off.signals_after == 1);
+  REQUIRE(off.memory.minCoeff() > 0.3);
+  for (Index k = 0; k < off.weights.size(); ++k) CHECK(off.weights[k] == Approx(-1.5 * 5 * 0.1 * off.memory[k]));
+  // The dissertation's: the lift-off is no signal.
+  const LiftOff plain = lift_off_at(0.05, false);
+  CHECK(plain.distance == Approx(0.5));
+  CHECK(plain.signals_after == 0);
+  CHECK(plain.weights.isZero(0));
+  // 1.25 L: 0.48 L too far, a +1 of strength 2.67, capped at 2.
+  const LiftOff far = lift_off_at(0.125, true, 2.0);
+  CHECK(far.signals_after == 1);
+  for (Index k = 0; k < far.weights.size(); ++k) CHECK(far.weights[k] == Approx(2.0 * 5 * 0.1 * far.memory[k]));
+}
+
+TEST_CASE("lift_off_learning: a lift-off within the tolerance is no signal, and grades the touch after it",
+          "[controller][reflex][graded]") {
+  // 0.07 m: 0.7 L, 0.07 L from the target, within 0.18 L.
+  LiftOff near = lift_off_at(0.07, true);
+  CHECK(near.signals_after == 0);
+  CHECK(near.weights.isZero(0));
+  // A touch then has the strength 0.07 / 0.18 and the lift-off's sign: too
+  // near, -1, whichever side was touched.
+  const Vector memory = near.controller.map().memory();
+  REQUIRE(near.controller.learning_signal(+1));
+  const Vector w = near.controller.map().weights();
+  for (Index k = 0; k < w.size(); ++k) CHECK(w[k] == Approx(-0.07 / 0.18 * 5 * 0.1 * memory[k]));
+  // Without lift_off_learning a touch is strength 1.
+  LiftOff plain = lift_off_at(0.07, false);
+  const Vector plain_memory = plain.controller.map().memory();
+  REQUIRE(plain.controller.learning_signal(+1));
+  const Vector pw = plain.controller.map().weights();
+  for (Index k = 0; k < pw.size(); ++k) CHECK(pw[k] == Approx(5 * 0.1 * plain_memory[k]));
+}
+
 TEST_CASE("forget_after_reflex: the map's memories are cleared on the tick the step-over's hold ends",
           "[controller][reflex][forget]") {
   // The spy's swing is ticks 749-998 (0-based), touchdown at 999; the hip
@@ -406,6 +492,17 @@ Faked::Params faked_params() {
   return p;
 }
 }  // namespace
+
+TEST_CASE("lift_off_learning needs a map that takes a signal's strength", "[controller][config]") {
+  Faked::Params p = faked_params();
+  p.lift_off_learning = true;
+  try {
+    Faked c(p);
+    FAIL("no ConfigError");
+  } catch (const ConfigError& e) {
+    CHECK(std::string(e.what()).find("lift_off_learning") != std::string::npos);
+  }
+}
 
 TEST_CASE("forget_after_reflex needs a map that can forget", "[controller][config]") {
   Faked::Params p = faked_params();

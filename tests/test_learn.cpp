@@ -576,6 +576,37 @@ TEST_CASE("the cool-down ignores a repeated signal - delta not +-1 is ignored", 
   CHECK(m.weights() != after_first);
 }
 
+TEST_CASE("a graded signal scales Eq. 3.28's step - a strength not finite > 0 is refused", "[learn][graded]") {
+  // A free norm, so that the size of w is the update's: from w = 0,
+  // dw_i = delta g alpha c x_i (Eq. 3.28), alpha 5, c 0.1.
+  StmMap::Params p;
+  p.min_weight_norm = 1e-9;
+  p.max_weight_norm = 1e9;
+  p.cooldown = 0;
+  StmMap m(GridShape{2, 1, 0}, p);
+  set_member(m, "memory", vec({0.3, 0.4}));
+  const Scalar inf = std::numeric_limits<Scalar>::infinity();
+  for (Scalar bad : {0.0, -1.0, std::numeric_limits<Scalar>::quiet_NaN(), inf, 1e308}) {
+    CAPTURE(bad);  // 1e308: g alpha_stm overflows
+    CHECK_FALSE(m.learn(+1, bad));
+    CHECK(m.weights().isZero(0));
+  }
+  REQUIRE(m.learn(+1, 2.0));
+  CHECK(m.weights()[0] == Approx(2 * 5 * 0.3 * 0.1));  // 0.3
+  CHECK(m.weights()[1] == Approx(2 * 5 * 0.4 * 0.1));  // 0.4
+  // Then -1 at strength 0.5: w_i - 0.5 5 x_i (|w_i| + 0.1).
+  REQUIRE(m.learn(-1, 0.5));
+  CHECK(m.weights()[0] == Approx(0.3 - 2.5 * 0.3 * 0.4).margin(1e-15));  // 0
+  CHECK(m.weights()[1] == Approx(0.4 - 2.5 * 0.4 * 0.5));                // -0.1
+  // Strength 1 is the ungraded signal.
+  StmMap a(GridShape{2, 1, 0}, p), b(GridShape{2, 1, 0}, p);
+  set_member(a, "memory", vec({0.3, 0.4}));
+  set_member(b, "memory", vec({0.3, 0.4}));
+  REQUIRE(a.learn(-1));
+  REQUIRE(b.learn(-1, 1.0));
+  CHECK(a.weights() == b.weights());
+}
+
 TEST_CASE("invalid inputs are refused and change nothing", "[learn]") {
   StmMap m(GridShape{2, 2, 0}, StmMap::Params{});
   REQUIRE(hurdle_test::ok(m.set_novelty(1, vec({0.1, 0.2}))));

@@ -97,6 +97,16 @@ struct has_forget<T, std::void_t<decltype(std::declval<T&>().forget())>>
 /// A LearningMap that can clear its memories, noexcept (Params::forget_after_reflex).
 template <class T>
 inline constexpr bool has_forget_v = detail::has_forget<T>::value;
+namespace detail {
+template <class T, class = void>
+struct has_graded_learn : std::false_type {};
+template <class T>
+struct has_graded_learn<T, std::void_t<decltype(std::declval<T&>().learn(int{}, Scalar{}))>>
+    : std::bool_constant<noexcept(std::declval<T&>().learn(int{}, Scalar{}))> {};
+}  // namespace detail
+/// A LearningMap that takes a signal's strength, noexcept (Params::lift_off_learning).
+template <class T>
+inline constexpr bool has_graded_learn_v = detail::has_graded_learn<T>::value;
 
 template <class PredictorT = Lms, class RateT = ConfidenceRate, class GainT = GaussianGain, class MapT = StmMap,
           class CpgT = HopfCpg>
@@ -155,6 +165,19 @@ class Controller {
     /// memory of the obstacle just passed does not modulate what follows.
     /// false: the dissertation's, memories decay only (docs/learning.md §16).
     bool forget_after_reflex = false;
+    /// true: every step-over is a lesson, not only a touch. The reflex's
+    /// lift-off distance d (the one it armed from, in strides L) is
+    /// compared with lift_off_target: beyond lift_off_tolerance of it, the
+    /// lift-off itself is a signal. Every signal, touches included, then
+    /// takes its sign from d (+1 if too far: lengthen; -1 if too near) and
+    /// the strength min(|d - target| / tolerance, max_signal_strength): a
+    /// touch says that the step failed, the lift-off says which way and by
+    /// how much. false: the dissertation's, touches only, each with its
+    /// own sign and strength 1 (docs/learning.md §17).
+    bool lift_off_learning = false;
+    Scalar lift_off_target = 0.77;
+    Scalar lift_off_tolerance = 0.18;
+    Scalar max_signal_strength = 4.0;
     Scalar stride_length = 0.07;
     Scalar max_dt = 0.05;
     /// The out-of-range rule: a tick with a finite range outside [min_range,
@@ -197,6 +220,17 @@ class Controller {
       v(ParamInfo{"forget_after_reflex", "", "the map forgets its memories when a step-over ends (swing and hold)", "",
                   Bounds::any()},
         p.forget_after_reflex);
+      v(ParamInfo{"lift_off_learning", "", "each step-over's lift-off distance is a graded learning signal", "",
+                  Bounds::any()},
+        p.lift_off_learning);
+      v(ParamInfo{"lift_off_target", "", "the lift-off distance a step-over should have (lift_off_learning)", "L",
+                  Bounds::above(0)},
+        p.lift_off_target);
+      v(ParamInfo{"lift_off_tolerance", "", "a lift-off this far from the target is a signal of strength 1", "L",
+                  Bounds::above(0)},
+        p.lift_off_tolerance);
+      v(ParamInfo{"max_signal_strength", "", "the largest strength of a graded signal", "", Bounds::above(0)},
+        p.max_signal_strength);
       v(ParamInfo{"stride_length", "L", "the usual stride length, when a tick gives none", "m", Bounds::above(0)},
         p.stride_length);
       v(ParamInfo{"max_dt", "", "the longest accepted tick", "s", Bounds::above_up_to(0, 1)}, p.max_dt);
@@ -296,7 +330,9 @@ class Controller {
     // modulation, changes closed-loop outcomes beyond rounding; it waits.)
     const Scalar distance = reflex_distance(in.obstacle_distance);
     const bool was_stepping_over = stepping_over();
+    const bool was_active = reflex_.active();
     const ReflexBoost boost = reflex_.update(in.dt, distance, stride, cpg_.in_swing(reflex_.leg()));
+    if (reflex_.active() && !was_active) lifted_off(distance / stride);
     if constexpr (has_forget_v<Map>) {
       if (params_.forget_after_reflex && was_stepping_over && !stepping_over()) map_.forget();
     }
@@ -313,11 +349,17 @@ class Controller {
   /// of the paw hit the obstacle), -1 shorten it (the front hit, or the paw
   /// touched down early in the reflex swing). Returns false if the map
   /// ignored it (cool-down, or delta not +-1).
+  /// Under Params::lift_off_learning the signal has the sign and strength
+  /// of the last step-over's lift-off error (delta and 1 if none is known).
   bool learning_signal(int delta) noexcept {
-    const bool applied = map_.learn(delta);
-    if (applied) ++learning_signals_;
-    return applied;
+    if (params_.lift_off_learning && lift_off_ >= 0 && (delta == 1 || delta == -1))
+      delta = lift_off_ > params_.lift_off_target ? +1 : -1;
+    return signal(delta, signal_strength());
   }
+
+  /// The last reflex lift-off's distance to the obstacle, in strides L, as
+  /// the trigger saw it; -1 if unknown (none yet, or no distance then).
+  Scalar lift_off_distance() const noexcept { return lift_off_; }
 
   /// The stride phase bin the robot is in now, in [0, n_p).
   Index current_phase() const noexcept { return raw_.bin_of(cpg_.stride_phase()); }
@@ -390,6 +432,7 @@ class Controller {
     visit("learning_signals", self.learning_signals_, StateRule::count);
     visit("out_of_range_samples", self.out_of_range_samples_, StateRule::count);
     visit("refused_phases", self.refused_phases_, StateRule::count);
+    visit("lift_off", self.lift_off_);
   }
 
   static const Params& checked(const Params& p) {
@@ -411,6 +454,8 @@ class Controller {
     }
     detail::require(!p.forget_after_reflex || has_forget_v<Map>, "Controller", "forget_after_reflex",
                     "false for a map without forget()", 1);
+    detail::require(!p.lift_off_learning || has_graded_learn_v<Map>, "Controller", "lift_off_learning",
+                    "false for a map without learn(delta, strength)", 1);
     detail::require(p.reflex_trigger == ReflexTrigger::distance || p.obstacle.reach.size() == p.shape.sensors,
                     "Controller", "obstacle.reach.size()", "n_s under the detection and both triggers",
                     p.obstacle.reach.size());
@@ -419,6 +464,34 @@ class Controller {
 
   /// In the reflex swing or its hip hold.
   bool stepping_over() const noexcept { return reflex_.active() || reflex_.holding(); }
+
+  bool signal(int delta, Scalar strength) noexcept {
+    bool applied = false;
+    if constexpr (has_graded_learn_v<Map>) {
+      applied = strength == 1 ? map_.learn(delta) : map_.learn(delta, strength);
+    } else {
+      applied = map_.learn(delta);
+    }
+    if (applied) ++learning_signals_;
+    return applied;
+  }
+
+  /// The reflex lifted off with the obstacle d strides ahead (NaN: unknown);
+  /// under lift_off_learning, one off its target is a signal.
+  void lifted_off(Scalar d) noexcept {
+    lift_off_ = std::isfinite(d) && d >= 0 ? d : Scalar(-1);
+    if (!params_.lift_off_learning || lift_off_ < 0) return;
+    const Scalar error = lift_off_ - params_.lift_off_target;
+    if (std::abs(error) > params_.lift_off_tolerance) (void)signal(error > 0 ? +1 : -1, signal_strength());
+  }
+
+  /// min(|d - target| / tolerance, max) for the last lift-off; 1 if unknown
+  /// or not lift_off_learning.
+  Scalar signal_strength() const noexcept {
+    if (!params_.lift_off_learning || lift_off_ < 0) return 1;
+    const Scalar g = std::abs(lift_off_ - params_.lift_off_target) / params_.lift_off_tolerance;
+    return std::min(g, params_.max_signal_strength);
+  }
 
   /// The distance the trigger arms the reflex from (NaN: unknown).
   Scalar reflex_distance(Scalar given) const noexcept {
@@ -461,6 +534,7 @@ class Controller {
   Index learning_signals_ = 0;
   Index out_of_range_samples_ = 0;
   Index refused_phases_ = 0;
+  Scalar lift_off_ = -1;  // strides L; -1: unknown
 };
 
 }  // namespace hurdle

@@ -240,6 +240,23 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
                   "true: the map clears its memories when a step-over ends (the reflex swing and its hip hold) "
                   "(false: they decay only, the dissertation's)")
       ->capture_default_str();
+  app->add_option("--lift-off-learning", o.learner.lift_off_learning,
+                  "true: every step-over's lift-off distance is a learning signal, graded by its distance from "
+                  "--lift-off-target, and grades the touches' signals too (false: touches only, strength 1, the "
+                  "dissertation's; docs/learning.md §17)")
+      ->capture_default_str();
+  app->add_option("--lift-off-target", o.learner.lift_off_target,
+                  "the lift-off distance a step-over should have, strides L")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 10.0));
+  app->add_option("--lift-off-tolerance", o.learner.lift_off_tolerance,
+                  "a lift-off farther than this from the target is a signal, of strength distance / tolerance; "
+                  "strides L")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 10.0));
+  app->add_option("--max-signal-strength", o.learner.max_signal_strength, "the largest graded signal strength")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 100.0));
   app->add_option("--perturb", o.perturb.scale,
                   "factor on the physical variations each seed draws: per run paw friction, servo gain, obstacle "
                   "height and depth (+-10 %), per trial start distance (+-3 mm) and heading (+-2 deg); 0: none")

@@ -58,6 +58,12 @@ struct LearnerSettings {
   bool forget_after_reflex = false;
   /// The sign a learning signal applies with: "touch" (Eq. 3.28) or "response" (hurdle::SignalSign).
   std::string signal_sign = "touch";
+  /// hurdle::Controller::Params::lift_off_learning and its target,
+  /// tolerance (strides L) and largest strength (the library's defaults).
+  bool lift_off_learning = false;
+  double lift_off_target = 0.77;
+  double lift_off_tolerance = 0.18;
+  double max_signal_strength = 4.0;
 };
 
 /// The enum value named `name` among `choices` (in the enum's order), or
@@ -113,6 +119,10 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.forget_after_reflex = ls.forget_after_reflex;
   p.map.signal_sign = choice_of<hurdle::SignalSign>(ls.signal_sign, "signal sign", {"touch", "response"});
   p.max_stride_modulation = ls.max_stride_modulation;
+  p.lift_off_learning = ls.lift_off_learning;
+  p.lift_off_target = ls.lift_off_target;
+  p.lift_off_tolerance = ls.lift_off_tolerance;
+  p.max_signal_strength = ls.max_signal_strength;
   return p;
 }
 
@@ -143,6 +153,7 @@ class ControllerBrain {
   double stride_phase() const { return c_.cpg().stride_phase(); }
   bool in_swing(int leg) const { return c_.cpg().in_swing(leg); }
   bool learning_signal(int delta) { return c_.learning_signal(delta); }
+  long signals_applied() const { return c_.learning_signals(); }
   double bl() const { return c_.map().output(); }
   bool reflex_active() const { return c_.reflex().active(); }
   void set_stride_reference(double L) { stride_ = L; }

@@ -91,6 +91,7 @@ class CpgBrain {
   double stride_phase() const { return cpg_.stride_phase(); }
   bool in_swing(int leg) const { return cpg_.in_swing(leg); }
   bool learning_signal(int) { return false; }
+  long signals_applied() const { return 0; }
   double bl() const { return 0.0; }
   void set_stride_reference(double L) { stride_ = L; }
   void set_paw_offset(double) {}

@@ -49,6 +49,8 @@ struct TrialResult {
   int learning_signals = 0;    ///< 0 or 1 (one per trial)
   std::string sensor;          ///< which touch gave it: "fore", "base", "back" or ""
   bool signal_applied = false; ///< the map took it (not ignored by its cool-down)
+  /// Signals the learner gave itself (hurdle::Controller::Params::lift_off_learning), not touches.
+  int own_signals = 0;
   int collisions = 0;          ///< contact episodes of any robot part with the obstacle
   unsigned parts = 0;          ///< which parts touched it: bit 1 << Part (robot.hpp)
   int reflexes = 0;            ///< reflex swings of the fore-right leg
@@ -119,6 +121,7 @@ struct CorridorObserver {
 ///   double stride_phase() const      // reference (fore-right) leg, [0, 1)
 ///   bool in_swing(int leg) const
 ///   bool learning_signal(int delta)  // true if applied
+///   long signals_applied() const     // every signal the learner took, its own included
 ///   bool reflex_active() const       // the fore-right leg is in its reflex swing
 ///   double bl() const                // the map's output (0 for a bare CPG)
 ///   void set_stride_reference(double L)   // tells the reflex the usual stride length
@@ -225,6 +228,7 @@ class Corridor {
     const std::size_t first_stride = strides_.size();
     bool was_reflex = false, touching = false, lifted = false, in_reflex = false;
     r.bl_min = r.bl_max = b_.bl();
+    const long signals_before = b_.signals_applied();
     while (true) {
       tick();
       const double bl = b_.bl();
@@ -278,6 +282,7 @@ class Corridor {
       if (w_.time() - t_start > p_.timeout || fallen_) break;
     }
     w_.park_obstacle();
+    r.own_signals = static_cast<int>(b_.signals_applied() - signals_before) - (r.signal_applied ? 1 : 0);
     r.fallen = fallen_;
     current_trial_ = -1;
     r.duration = w_.time() - t_start;

@@ -184,6 +184,7 @@ nlohmann::json trial_json(const TrialResult& r) {
           {"signal", r.signal},
           {"sensor", r.sensor},
           {"signal_applied", r.signal_applied},
+          {"own_signals", r.own_signals},
           {"collisions", r.collisions},
           {"parts_touched", parts_string(r.parts)},
           {"reflexes", r.reflexes},

@@ -50,6 +50,9 @@ namespace hurdle {
 ///                             just passed (activations, memories, held
 ///                             novelty), keeping the weights; needed by
 ///                             Controller::Params::forget_after_reflex
+///   m.learn(delta, g)         noexcept -> bool; a signal of strength g
+///                             (finite > 0; 1 is m.learn(delta)); needed by
+///                             Controller::Params::lift_off_learning
 /// Models: StmMap.
 template <class M, class = void>
 struct is_learning_map : std::false_type {};

@@ -40,10 +40,11 @@ enum class SignalSign { touch, response };
 ///   tau_act  dx_act/dt = -x_act + o                            (3.24)
 ///   tau_stm  dx_stm/dt = -x_stm + x_act                        (3.25)
 ///   tau_stm = T_s (r + (D - r) / (1 + e^{k (x_act - x_stm)}))   (3.26)
-///   dw_ij = delta x_stm_ij (|w_ij| + c) alpha_stm, then ||w_j|| = 1  (3.27-3.28)
+///   dw_ij = delta g x_stm_ij (|w_ij| + c) alpha_stm, then ||w_j|| = 1  (3.27-3.28)
 ///   s_j = sum_i w_ij |x_stm_ij|                                (3.29)
 ///   tau_bl  dbl/dt = -bl + s_j                                 (3.30)
-/// (under Readout::stride, s_j in 3.30 is replaced by sum_j s_j).
+/// (under Readout::stride, s_j in 3.30 is replaced by sum_j s_j; the
+/// strength g of a signal is 1 in the dissertation, docs/learning.md §17).
 /// With the defaults T_s = 1 s, r = 1, D = 3, k = 100 this is (3.26) as
 /// printed: tau_stm runs from 1 s while the activation is above the memory
 /// to 3 s while it is below, so an approach's pattern is kept for the one
@@ -188,24 +189,31 @@ class StmMap {
     return Status::ok;
   }
 
-  /// Applies a learning signal (3.27)-(3.28): w_ij += delta x_stm_ij
+  /// Applies a learning signal (3.27)-(3.28): w_ij += delta g x_stm_ij
   /// (|w_ij| + c) alpha_stm for every cell, then rescales each phase's
   /// weight vector over its n_s sensors into [min_weight_norm,
   /// max_weight_norm] (by default to unit norm; an all-zero vector is left
   /// at zero), and starts the cool-down. A phase whose update or norm
   /// leaves double's range (a huge alpha_stm or memory) is redone with
   /// scaled terms, so w_j keeps the update's direction and stays finite.
-  /// @param delta  +1 "paw placement" (lengthen the stride), -1 "paw
-  ///               extension" (shorten it)
-  /// @return false, changing nothing, for delta not +-1 or during the
-  ///         cool-down of a previous signal (one encounter, one signal).
-  [[nodiscard]] bool learn(int delta) noexcept {
+  /// @param delta     +1 "paw placement" (lengthen the stride), -1 "paw
+  ///                  extension" (shorten it)
+  /// @param strength  g, the signal's size; 1 is Eq. 3.28's. A graded
+  ///                  signal (Controller::Params::lift_off_learning) says
+  ///                  how far the step-over was from its target; with the
+  ///                  unit norm it only turns w_j faster or slower.
+  /// @return false, changing nothing, for delta not +-1, a strength not
+  ///         finite > 0 (or g alpha_stm beyond double), or during the cool-down of a previous signal (one
+  ///         encounter, one signal).
+  [[nodiscard]] bool learn(int delta, Scalar strength = 1) noexcept {
     if ((delta != 1 && delta != -1) || cooldown_left_ > 0) return false;
+    if (!(strength > 0) || !std::isfinite(strength)) return false;
     if (params_.signal_sign == SignalSign::response) {
       const Scalar response = stride_sum();
       if (response != 0) delta = response > 0 ? 1 : -1;  // NaN keeps delta
     }
-    const Scalar step = static_cast<Scalar>(delta) * params_.alpha_stm;
+    const Scalar step = static_cast<Scalar>(delta) * strength * params_.alpha_stm;
+    if (!std::isfinite(step)) return false;
     previous_w_ = w_;
     w_.array() += step * stm_.array() * (w_.array().abs() + params_.c);
     for (Index j = 0; j < shape_.phases; ++j) {
