@@ -171,18 +171,17 @@ TEST_CASE("walk: the CPG walks the robot straight without falling", "[sim][walk]
 // The closed loop runs in the C++17 build only; the C++20 build compiles
 // the same code, and a second run of it would double the suite's time.
 #if __cplusplus < 202002L
-TEST_CASE("learn-fixed: learned in at least 15 of 20 runs over a stride, 4 seeds", "[sim][learn]") {
+TEST_CASE("learn-fixed: learned in at least 17 of 20 runs over a stride, 4 seeds", "[sim][learn]") {
   // Five start distances spread over one stride, so the obstacle meets the
   // gait in five different phases, and four seeds, each of which also draws
   // the world's variations (friction, servo gain, obstacle, start and
   // heading per trial). Learned: no signal and every trial cleared in the
   // last 6 of 12 trials. The goal is >= 95 % over a stride in a campaign
   // (docs/learning.md). By this criterion, read off the first 12 trials of
-  // the default's campaign (results/learn-fixed-solver-20-20-seeds, 20
-  // seeds) at these five starts, a run fails 13 % of the time (13 of 100),
-  // and single runs flip with an ulp: at p = 0.13, 6 or more of 20 fail
-  // with probability 3.7 %, while a rate of 50 % passes with probability
-  // 2.1 %.
+  // the default's campaign (docs/learning.md §17, 20 seeds) at these five
+  // starts, a run fails 2 % of the time (2 of 100), and single runs flip
+  // with an ulp: at p = 0.02, 4 or more of 20 fail with probability 0.06 %,
+  // while a rate of 50 % passes with probability 0.13 %.
   // Without learning the same starts must leave something to learn, and
   // learning must at least halve the late signals.
   const double distances[] = {4.1, 4.3, 4.5, 4.7, 4.9};
@@ -218,7 +217,7 @@ TEST_CASE("learn-fixed: learned in at least 15 of 20 runs over a stride, 4 seeds
   INFO(log.str() << "learned " << learned << " of " << runs << "; late signals " << late << " of " << late_trials
                  << " trials with learning, " << base_late << " of " << base_trials << " without");
   CHECK(fell == 0);
-  CHECK(learned >= 15);
+  CHECK(learned >= 17);
   REQUIRE(base_late > 0);  // there is something to learn from these starts
   CHECK(static_cast<double>(late) / late_trials <= 0.5 * static_cast<double>(base_late) / base_trials);
 }

@@ -182,12 +182,13 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
       ->capture_default_str()
       ->check(CLI::Range(1e-3, 3.0));
   app->add_option("--max-modulation", o.learner.max_stride_modulation,
-                  "bound on the stride modulation k_bl bl, rad (default: none)")
+                  "bound on the stride modulation k_bl bl, rad (10: none in practice)")
+      ->capture_default_str()
       ->check(CLI::Range(1e-6, 10.0));
   app->add_option("--threshold", o.learner.threshold, "detection threshold (Eq. 3.21), normalised units")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));
-  app->add_flag("--no-learning{false}", o.learn, "baseline: record the learning signals but do not learn");
+  app->add_flag("--no-learning{false}", o.learn, "baseline: record the touches' learning signals but do not learn (nor give lift-off signals)");
   app->add_option("--reflex-hip-hold", o.gait.reflex_hip_hold,
                   "s the reflex hip boost outlasts the CPG's touchdown (0: released at touchdown, the library's "
                   "default)")
@@ -237,8 +238,8 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
       ->capture_default_str()
       ->check(CLI::IsMember({"touch", "response"}));
   app->add_option("--forget-after-reflex", o.learner.forget_after_reflex,
-                  "true: the map clears its memories when a step-over ends (the reflex swing and its hip hold) "
-                  "(false: they decay only, the dissertation's)")
+                  "true: the map clears its memories when a step-over ends (the reflex swing and its hip hold); "
+                  "false: they decay only, the dissertation's")
       ->capture_default_str();
   app->add_option("--lift-off-learning", o.learner.lift_off_learning,
                   "true: every step-over's lift-off distance is a learning signal, graded by its distance from "

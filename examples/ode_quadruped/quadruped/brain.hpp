@@ -37,33 +37,40 @@ struct LearnerSettings {
   int warmup_iterations = 30;     ///< phase iterations before detections count
   bool nearer_only = true;        ///< only nearer-than-expected errors are detections
   double reflex_cooldown = 2.0;   ///< s
-  double alpha_stm = 5.0;         ///< alpha_stm of (3.28)
+  /// alpha_stm of (3.28): with the free norm below, the first signal's w is
+  /// g alpha_stm c x_stm, and each later one scales it by about 1 +- g alpha_stm x_stm
+  double alpha_stm = 10.0;
   double stm_c = 0.1;             ///< c of (3.28): the step a zero weight takes (the library's default)
-  double min_weight_norm = 1.0;   ///< floor on a nonzero ||w_j|| (1: the dissertation's unit norm)
-  /// cap on ||w_j|| (1: the dissertation's unit norm; docs/learning.md §10
-  /// measured 4 with alpha_stm 10: no gain over a stride)
-  double max_weight_norm = 1.0;
+  /// floor and cap on a nonzero ||w_j|| (1 and 1: the dissertation's unit
+  /// norm). Free (1e-3 to 4) so that the size of the learned change follows
+  /// the graded signals of lift_off_learning (docs/learning.md §17).
+  double min_weight_norm = 1e-3;
+  double max_weight_norm = 4.0;
   double tau_bl = 0.2;            ///< tau_bl of (3.30), s (the library's default)
   double stm_time_scale = 1.0;    ///< T_s of (3.26), s (the library's default)
   double stm_tau_rise = 1.0;      ///< r of (3.26): tau_stm / T_s while the activation exceeds the memory
-  /// Bound on k_bl bl, rad (infinite: none; hurdle::Controller::Params::max_stride_modulation).
-  double max_stride_modulation = std::numeric_limits<double>::infinity();
+  /// Bound on k_bl bl, rad (infinite: none; hurdle::Controller::Params::max_stride_modulation):
+  /// about a third of the Bioloid's 0.16 rad hip amplitude, which a free norm would otherwise exceed.
+  double max_stride_modulation = 0.06;
   /// What arms the step-over reflex: "distance" (the simulator's true
   /// distance, the dissertation's), "detection" (the controller's own
   /// detections; the simulator passes no distance) or "both".
   std::string reflex_trigger = "distance";
   /// What bl follows: "phase" (Eq. 3.29) or "stride" (hurdle::Readout).
   std::string readout = "phase";
-  /// hurdle::Controller::Params::forget_after_reflex.
-  bool forget_after_reflex = false;
+  /// hurdle::Controller::Params::forget_after_reflex: each approach is
+  /// judged on its own, not on the previous trial's memory (docs/learning.md §17).
+  bool forget_after_reflex = true;
   /// The sign a learning signal applies with: "touch" (Eq. 3.28) or "response" (hurdle::SignalSign).
   std::string signal_sign = "touch";
-  /// hurdle::Controller::Params::lift_off_learning and its target,
-  /// tolerance (strides L) and largest strength (the library's defaults).
-  bool lift_off_learning = false;
+  /// hurdle::Controller::Params::lift_off_learning, its target and
+  /// tolerance (strides L: the Bioloid's clean window, 4-6.5 cm of a 6.8 cm
+  /// stride, docs/learning.md §3-4) and its largest strength, 2, which keeps
+  /// 1 - g alpha_stm x_stm >= 0 for memories up to 0.05 (docs/learning.md §17).
+  bool lift_off_learning = true;
   double lift_off_target = 0.77;
   double lift_off_tolerance = 0.18;
-  double max_signal_strength = 4.0;
+  double max_signal_strength = 2.0;
 };
 
 /// The enum value named `name` among `choices` (in the enum's order), or

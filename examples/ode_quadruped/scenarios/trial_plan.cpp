@@ -222,7 +222,10 @@ template <class Ctrl>
 Outcome run_trials(const Options& o, const Plan& plan, std::ostream& out, std::ostream& err) {
   World world(o.world, o.robot, o.range, o.seed);
   const int ns = world.range().count();
-  ControllerBrain<Ctrl> brain(controller_params<Ctrl>(o.gait, o.learner, world.range().params(), o.trial.reflex_k));
+  LearnerSettings learner = o.learner;
+  // Without learning the controller gives itself no signal either.
+  learner.lift_off_learning = learner.lift_off_learning && o.learn && plan.learn;
+  ControllerBrain<Ctrl> brain(controller_params<Ctrl>(o.gait, learner, world.range().params(), o.trial.reflex_k));
   if (!o.load_file.empty()) {
     const hurdle::StateResult loaded = hurdle::load_state_file(brain.controller(), o.load_file);
     if (!loaded.ok()) throw std::runtime_error(loaded.message);
