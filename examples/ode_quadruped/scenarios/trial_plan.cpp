@@ -73,7 +73,7 @@ struct LearnLog : CorridorObserver {
          << "\ndt," << w.params().dt << "\nthreshold," << brain.controller().params().detection.threshold << '\n';
     strides << "time,trial,length,reflex\n";
     trials << "trial,distance,learning_signals,signal,sensor,applied,collisions,reflexes,reflex_start_distance,"
-              "cleared,duration,mean_stride,bl_min,bl_max,heading_reset_deg\n";
+              "cleared,duration,mean_stride,bl_min,bl_max,heading_reset_deg,own_signals\n";
     enabled = true;
   }
   void on_tick(double t, const SensorFrame& s) override {
@@ -149,7 +149,8 @@ struct LearnLog : CorridorObserver {
       trials << r.index << ',' << r.distance << ',' << r.learning_signals << ',' << r.signal << ',' << r.sensor << ','
              << (r.signal_applied ? 1 : 0) << ',' << r.collisions << ',' << r.reflexes << ','
              << r.reflex_start_distance << ',' << (r.cleared ? 1 : 0) << ',' << r.duration << ',' << r.mean_stride
-             << ',' << r.bl_min << ',' << r.bl_max << ',' << r.heading_before_reset * 180 / M_PI << '\n';
+             << ',' << r.bl_min << ',' << r.bl_max << ',' << r.heading_before_reset * 180 / M_PI << ','
+             << r.own_signals << '\n';
       const auto& w = brain.controller().map().weights();
       weights << world.time() << ',' << r.index << ',' << r.signal << ',' << (r.signal_applied ? 1 : 0);
       for (hurdle::Index k = 0; k < w.size(); ++k) weights << ',' << w(k);
@@ -205,13 +206,14 @@ nlohmann::json trial_json(const TrialResult& r) {
 }
 
 void print_trial_header(std::ostream& out) {
-  out << "trial  distance_m  signal  sensor  collisions  touched     reflex_d_m  cleared  stride_m   bl_min   bl_max\n";
+  out << "trial  distance_m  signal  sensor  collisions  touched     reflex_d_m  cleared  stride_m   bl_min   bl_max  own\n";
 }
 void print_trial(std::ostream& out, const TrialResult& r) {
   char buf[200];
-  std::snprintf(buf, sizeof buf, "%5d  %10.4f  %6d  %6s  %10d  %-10s  %10.4f  %7s  %8.4f  %7.3f  %7.3f\n", r.index + 1,
+  std::snprintf(buf, sizeof buf, "%5d  %10.4f  %6d  %6s  %10d  %-10s  %10.4f  %7s  %8.4f  %7.3f  %7.3f  %3d\n", r.index + 1,
                 r.distance, r.signal, r.sensor.empty() ? "-" : r.sensor.c_str(), r.collisions,
-                parts_string(r.parts).c_str(), r.reflex_start_distance, r.cleared ? "yes" : "no", r.mean_stride, r.bl_min, r.bl_max);
+                parts_string(r.parts).c_str(), r.reflex_start_distance, r.cleared ? "yes" : "no", r.mean_stride, r.bl_min, r.bl_max,
+                r.own_signals);
   out << buf;
 }
 
