@@ -350,7 +350,8 @@ class Controller {
   /// touched down early in the reflex swing). Returns false if the map
   /// ignored it (cool-down, or delta not +-1).
   /// Under Params::lift_off_learning the signal has the sign and strength
-  /// of the last step-over's lift-off error (delta and 1 if none is known).
+  /// of the last step-over's lift-off error (delta and 1 if none is known;
+  /// a lift-off exactly on target gives strength 0: the signal is ignored).
   bool learning_signal(int delta) noexcept {
     if (params_.lift_off_learning && lift_off_ >= 0 && (delta == 1 || delta == -1))
       delta = lift_off_ > params_.lift_off_target ? +1 : -1;
@@ -465,10 +466,11 @@ class Controller {
   /// In the reflex swing or its hip hold.
   bool stepping_over() const noexcept { return reflex_.active() || reflex_.holding(); }
 
+  /// strength is 1 unless lift_off_learning, which needs a graded map.
   bool signal(int delta, Scalar strength) noexcept {
     bool applied = false;
     if constexpr (has_graded_learn_v<Map>) {
-      applied = strength == 1 ? map_.learn(delta) : map_.learn(delta, strength);
+      applied = map_.learn(delta, strength);
     } else {
       applied = map_.learn(delta);
     }
