@@ -6,7 +6,8 @@
         [--label TEXT ...] [--out FILE]
 
 Each DIR is a `hurdle_quadruped sweep --out DIR` directory (its summary.json),
-one line per DIR (named by --label, in order, else by the folder).
+one line per DIR (named by --label, in order, else by the folder); DIR+DIR...
+pools campaigns into one line (e.g. the same grid run for two seed ranges).
 --x is any grid variable (e.g. distance, phases); --group draws one line per
 value of another variable. Variables neither on x nor grouped are pooled:
 their runs and successes add up and the interval is recomputed. Writes
@@ -70,21 +71,25 @@ def main():
     all_runs = set()
     scenario = None
     curves = []
-    for n_dir, d in enumerate(a.dirs):
-        summary, grid = load(d)
-        scenario = scenario or grid["scenario"]
-        names = [ax["flag"].lstrip("-") for ax in grid["axes"]]
-        for v in [a.x] + ([a.group] if a.group else []):
-            if v not in names:
-                sys.exit(f"plot_sweep.py: '{v}' is not a grid variable of {d}; its variables: {', '.join(names) or 'none'}")
-        # (group value, x value) -> [runs, successes]
+    for n_dir, spec in enumerate(a.dirs):
+        # (group value, x value) -> [runs, successes], over every campaign of DIR+DIR...
         pooled = {}
-        for g in summary["groups"]:
-            key = (g["point"][a.group] if a.group else "", g["point"][a.x])
-            r = pooled.setdefault(key, [0, 0])
-            r[0] += g["runs"]
-            r[1] += g["successes"]
-        xs_text = next(ax["values"] for ax in grid["axes"] if ax["flag"].lstrip("-") == a.x)
+        xs_text = []
+        for d in spec.split("+"):
+            summary, grid = load(d)
+            scenario = scenario or grid["scenario"]
+            names = [ax["flag"].lstrip("-") for ax in grid["axes"]]
+            for v in [a.x] + ([a.group] if a.group else []):
+                if v not in names:
+                    sys.exit(f"plot_sweep.py: '{v}' is not a grid variable of {d}; its variables: {', '.join(names) or 'none'}")
+            for g in summary["groups"]:
+                key = (g["point"][a.group] if a.group else "", g["point"][a.x])
+                r = pooled.setdefault(key, [0, 0])
+                r[0] += g["runs"]
+                r[1] += g["successes"]
+            values = next(ax["values"] for ax in grid["axes"] if ax["flag"].lstrip("-") == a.x)
+            xs_text += [x for x in values if x not in xs_text]
+        d = spec
         name = a.label[n_dir] if a.label else (os.path.basename(os.path.normpath(d)) if len(a.dirs) > 1 else "")
         for line in sorted({k[0] for k in pooled}, key=str):
             label = " ".join(t for t in (name, f"{a.group} {line}" if a.group else "") if t) or None
