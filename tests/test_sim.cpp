@@ -171,6 +171,27 @@ TEST_CASE("walk: the CPG walks the robot straight without falling", "[sim][walk]
 // The closed loop runs in the C++17 build only; the C++20 build compiles
 // the same code, and a second run of it would double the suite's time.
 #if __cplusplus < 202002L
+TEST_CASE("learn-fixed: a lift-off off target is the controller's own signal, and --no-learning has none",
+          "[sim][learn]") {
+  // From 4.3 L the untrained reflex lifts off ~8.5 cm (1.25 L) ahead, beyond
+  // the target's 0.77 + 0.18 L (docs/learning.md §17): the first trial's
+  // lift-off is a signal. Without learning the controller gives none.
+  Options o = quiet_options();
+  o.scenario = "learn-fixed";
+  o.trials = 2;
+  o.distance = 4.3;
+  o.seed = 1;
+  std::ostringstream out, err;
+  const Outcome learning = run_scenario(o, out, err);
+  REQUIRE(learning.trials.size() == 2);
+  CHECK(learning.trials[0].reflex_start_distance / learning.stride_length > 0.95);
+  CHECK(learning.trials[0].own_signals == 1);
+  o.learn = false;
+  const Outcome baseline = run_scenario(o, out, err);
+  REQUIRE(baseline.trials.size() == 2);
+  for (const TrialResult& t : baseline.trials) CHECK(t.own_signals == 0);
+}
+
 TEST_CASE("learn-fixed: learned in at least 17 of 20 runs over a stride, 4 seeds", "[sim][learn]") {
   // Five start distances spread over one stride, so the obstacle meets the
   // gait in five different phases, and four seeds, each of which also draws
