@@ -281,6 +281,17 @@ std::vector<Scalar> reflex_hip_change(bool ignores_modulation, Scalar max_modula
   return change;
 }
 
+/// Every activation and STM cell of c's map set to `value`, as a state loader would.
+template <class Ctrl>
+void set_every_memory(Ctrl& c, Scalar value) {
+  auto set = [value](const char* name, auto& member, auto&&...) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Vector>) {
+      if (std::string(name) == "map.memory" || std::string(name) == "map.activation") member.setConstant(value);
+    }
+  };
+  c.visit_state(set);
+}
+
 /// max |x_stm| over the map after each of 2000 ticks of the spy CPG, with
 /// every memory set to 0.5 at the start and the reflex armed at once.
 std::vector<Scalar> memory_through_a_step_over(bool forget_after_reflex) {
@@ -289,12 +300,7 @@ std::vector<Scalar> memory_through_a_step_over(bool forget_after_reflex) {
   p.reflex.hip_hold = 0.1;
   p.forget_after_reflex = forget_after_reflex;
   Spied c(p);
-  auto set_memory = [](const char* name, auto& member, auto&&...) {
-    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Vector>) {
-      if (std::string(name) == "map.memory" || std::string(name) == "map.activation") member.setConstant(0.5);
-    }
-  };
-  c.visit_state(set_memory);
+  set_every_memory(c, 0.5);
   Vector f = Vector::Zero(8), r = Vector::Constant(10, 300.0), q = Vector::Zero(8);
   TickInput in;
   in.stride_length = 0.1;
@@ -328,12 +334,7 @@ LiftOff lift_off_at(Scalar distance, bool lift_off_learning, Scalar max_strength
   p.map.max_weight_norm = 1e9;
   LiftOff out{0, 0, Vector(), Vector(), 0, Spied(p)};
   Spied& c = out.controller;
-  auto set_memory = [](const char* name, auto& member, auto&&...) {
-    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Vector>) {
-      if (std::string(name) == "map.memory" || std::string(name) == "map.activation") member.setConstant(0.5);
-    }
-  };
-  c.visit_state(set_memory);
+  set_every_memory(c, 0.5);
   Vector f = Vector::Zero(8), r = Vector::Constant(10, 300.0), q = Vector::Zero(8);
   TickInput in;
   in.stride_length = 0.1;
