@@ -117,15 +117,23 @@ TEST_CASE("Tick rejects bad dt and sizes - counts bad samples - and keeps walkin
   CHECK(c.ticks() == 2);
 }
 
+namespace {
+/// The ConfigError that constructing a C from p throws, its message; "" if none.
+template <class C>
+std::string config_error(const typename C::Params& p) {
+  try {
+    C c(p);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
 TEST_CASE("Config errors name the controller's parameter", "[controller][config]") {
   Controller<>::Params p = loop_params();
   p.stride_gain = -1.0;
-  try {
-    Controller<> c(p);
-    FAIL("no ConfigError");
-  } catch (const ConfigError& e) {
-    CHECK(std::string(e.what()).find("stride_gain") != std::string::npos);
-  }
+  CHECK(config_error<Controller<>>(p).find("stride_gain") != std::string::npos);
 }
 
 TEST_CASE("Closed loop: signals stop for one start distance - and the learning holds at d +- L",
@@ -497,23 +505,13 @@ Faked::Params faked_params() {
 TEST_CASE("lift_off_learning needs a map that takes a signal's strength", "[controller][config]") {
   Faked::Params p = faked_params();
   p.lift_off_learning = true;
-  try {
-    Faked c(p);
-    FAIL("no ConfigError");
-  } catch (const ConfigError& e) {
-    CHECK(std::string(e.what()).find("lift_off_learning") != std::string::npos);
-  }
+  CHECK(config_error<Faked>(p).find("lift_off_learning") != std::string::npos);
 }
 
 TEST_CASE("forget_after_reflex needs a map that can forget", "[controller][config]") {
   Faked::Params p = faked_params();
   p.forget_after_reflex = true;
-  try {
-    Faked c(p);
-    FAIL("no ConfigError");
-  } catch (const ConfigError& e) {
-    CHECK(std::string(e.what()).find("forget_after_reflex") != std::string::npos);
-  }
+  CHECK(config_error<Faked>(p).find("forget_after_reflex") != std::string::npos);
 }
 
 TEST_CASE("with fake policies: each completed phase's signed detections reach the map once, the tick's bin is "
