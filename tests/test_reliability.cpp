@@ -196,20 +196,25 @@ bool bitwise_equal(const Vector& a, const Vector& b) {
 
 // ---- no allocation ------------------------------------------------------------
 
+/// lift_off: the ODE example's signals too (lift-off learning, forgetting, a free norm).
 template <class P, class R, class G>
-void check_controller_never_allocates() {
+void check_controller_never_allocates(bool lift_off = false) {
   using C = Controller<P, R, G, StmMap, HopfCpg>;
-  const typename C::Params params{};  // the Bioloid grid, 10 x 16 cells, 8 features
+  typename C::Params params{};  // the Bioloid grid, 10 x 16 cells, 8 features
+  params.lift_off_learning = params.forget_after_reflex = lift_off;
+  if (lift_off) params.map.min_weight_norm = 1e-3, params.map.max_weight_norm = 4;
   C c(params);
   Stream s(params.shape.sensors, params.shape.features, 3);
   Vector wrong_size = Vector::Zero(params.shape.features + 1);
-  Index phases = 0;
+  Index phases = 0, lift_offs_known = 0;
   Index statuses[6] = {0, 0, 0, 0, 0, 0};
   long allocations = 0;
   {
     NoAllocationRegion region;
     for (int n = 0; n < 4000; ++n) {  // 40 strides from construction: calibration, learning, reflex
       s.next(c);
+      // The distance known until the armed swing lifts off, so that it is graded.
+      if (lift_off && n % 900 < 400) s.input().obstacle_distance = 0.05;
       if (n % 600 == 300) (void)c.learning_signal(n % 1200 == 300 ? 1 : -1);
       if (n % 97 == 5) s.x()(n % params.shape.features) = kNaN;
       if (n % 89 == 7) s.y()(n % params.shape.sensors) = -kInf;
@@ -218,6 +223,7 @@ void check_controller_never_allocates() {
       const TickResult r = n % 211 == 13 ? c.tick(wrong_size, s.y(), s.input(), s.targets())
                                          : c.tick(s.x(), s.y(), s.input(), s.targets());
       phases += r.phase_completed ? 1 : 0;
+      lift_offs_known += c.lift_off_distance() >= 0 ? 1 : 0;
       ++statuses[static_cast<int>(r.status)];
     }
     allocations = region.stop();
@@ -225,6 +231,7 @@ void check_controller_never_allocates() {
   CHECK(allocations == 0);
   CHECK(phases > 16 * 25);  // ~28 strides at a mean dt of 7 ms
   CHECK(c.reflex().fired_count() > 0);
+  if (lift_off) CHECK(lift_offs_known > 0);  // the graded path ran in the region
   CHECK(c.learning_signals() > 0);
   CHECK(statuses[static_cast<int>(TickStatus::ok)] > 3000);
   CHECK(statuses[static_cast<int>(TickStatus::rejected_sample)] > 0);
@@ -266,6 +273,7 @@ template <class P>
 void check_all_rates_and_gains() {
   check_controller_never_allocates<P, ConstantRate, GaussianGain>();
   check_controller_never_allocates<P, ConfidenceRate, GaussianGain>();
+  check_controller_never_allocates<P, ConfidenceRate, GaussianGain>(true);
   check_controller_never_allocates<P, ConfidenceRate, ConfidenceGain>();
   check_detection_never_allocates<P, ConstantRate, GaussianGain>();
   check_detection_never_allocates<P, ConfidenceRate, GaussianGain>();
