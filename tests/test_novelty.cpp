@@ -360,3 +360,41 @@ TEST_CASE("The stage's d = y - h and thresholded o = g d equal Eqs. 3.2 and 3.21
     }
   }
 }
+
+TEST_CASE("A gain rule that reads beta is held through the warm-up, the Gaussian one is not", "[novelty][detection]") {
+  // During the warm-up beta ~ 0 (the experience of Eq. 3.20 is ~0 for a
+  // young cell), so F = beta - 1/2 ~ -1/2 says nothing about the cell: the
+  // confidence gain stays at its initial value until the phase is warm, then
+  // follows Eq. 3.22 from there. The Gaussian rule's F reads the error only
+  // and updates from the first iteration.
+  const GridShape shape{4, 1, 1};
+  Vector u(2), y(4);
+  u << 1.0, 0.3;
+  y << 0.9, 0.1, 0.5, 0.7;  // far from the blank model's h = 0: large errors
+  {
+    using Stage = DetectionStage<Lms, ConfidenceRate, ConfidenceGain>;
+    Stage::Params params;
+    params.warmup_iterations = 4;
+    Stage stage(shape, params);
+    const Scalar g0 = params.gain.bounds.initial_gain;
+    for (int it = 0; it < 4; ++it) {
+      REQUIRE(stage.update(0, u, y) == DetectionStatus::ok);
+      for (Index i = 0; i < 4; ++i) REQUIRE(stage.gains()(i) == g0);
+    }
+    REQUIRE(stage.update(0, u, y) == DetectionStatus::ok);  // the first warm iteration
+    for (Index i = 0; i < 4; ++i) {
+      const Scalar f = stage.confidence()(i) - 0.5;
+      CHECK(f < 0);  // a young cell: the gain drops
+      CHECK(stage.gains()(i) == Approx(std::max(g0 * (1 + params.gain.bounds.rate * f), params.gain.bounds.min_gain)));
+    }
+  }
+  {
+    using Stage = DetectionStage<Lms, ConfidenceRate, GaussianGain>;
+    Stage::Params params;
+    params.warmup_iterations = 4;
+    Stage stage(shape, params);
+    REQUIRE(stage.update(0, u, y) == DetectionStatus::ok);
+    // error 0.9 - 0 against sigma 0.1: F = e^{-40.5} - 1/2 ~ -1/2, g = 1 (1 - 0.75)
+    CHECK(stage.gains()(0) == Approx(0.25).epsilon(1e-12));
+  }
+}

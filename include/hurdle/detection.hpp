@@ -47,6 +47,8 @@ enum class DetectionStatus {
 ///   mu from the schedule, one learning step      (Eqs. 3.10/3.16, 3.17-3.20)
 ///   o = (g d)_th with the gains before update    (Eq. 3.21)
 ///   gain update                                  (Eqs. 3.22, 3.23)
+/// (a gain rule that reads the confidence is not updated during the
+/// warm-up, when beta carries no information yet).
 /// and keeps every quantity per cell for inspection. Allocates only in the
 /// constructor.
 template <class PredictorT, class RateT, class GainT>
@@ -164,8 +166,12 @@ class DetectionStage {
     std::copy_n(mu_.data(), ns, rates_.data() + first);
     const bool warm = iterations_(j) >= static_cast<Scalar>(params_.warmup_iterations);
     threshold(warm, gain_.gains().segment(first, ns), detections_.segment(first, ns));
-    // Cannot fail: j, the sizes and d were checked above.
-    (void)status_of([&] { return gain_.update(j, d_, rate_.confidence().segment(first, ns)); });
+    // A rule that reads beta waits out the warm-up: there beta ~ 0 by the
+    // experience of Eq. 3.20 whatever the error, and F = -1/2 would drive
+    // every gain to its floor (docs/departures.md). Cannot fail: j, the
+    // sizes and d were checked above.
+    if (warm || !gain_needs_confidence_v<Gain>)
+      (void)status_of([&] { return gain_.update(j, d_, rate_.confidence().segment(first, ns)); });
     iterations_(j) += 1.0;
     return DetectionStatus::ok;
   }

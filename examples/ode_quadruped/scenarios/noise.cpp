@@ -15,10 +15,8 @@
 namespace quadruped {
 
 /// noise (Figs. 5.15-5.16): range noise 10 % on every table row, obstacles
-/// approached (and removed before contact), walk -> trot at stride 100. The
-/// dissertation changes at stride 70; here the confidence gain is not ready
-/// then: during the warm-up beta ~ 0 gives F = -1/2 and drives every g to
-/// its floor, from which it climbs back only by stride ~85.
+/// approached (and removed before contact), walk -> trot at stride 70, the
+/// dissertation's.
 Outcome run_noise(const Options& o, std::ostream& out, std::ostream& err) {
   Options opt = o;
   // "10 % for each entry instead of 1 %": every row's noise raised to at least 10 %.
@@ -26,7 +24,7 @@ Outcome run_noise(const Options& o, std::ostream& out, std::ostream& err) {
     opt.range.lookup.noise[k] = std::max(opt.range.lookup.noise[k], 0.1);
   StreamPlan plan;
   plan.name = "noise";
-  const int change = 100;
+  const int change = 70;
   plan.strides = 160;
   plan.gait = [change](int k) -> const char* { return k == change ? "trot" : nullptr; };
   plan.approach = [](int k) { return k >= 32 && (k - 32) % 10 == 0 && k < 155; };
