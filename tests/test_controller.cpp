@@ -690,3 +690,39 @@ TEST_CASE("ObstacleTracker: bad input is refused with nothing changed", "[contro
   wrong.reach = (Vector(3) << 0.001, -0.001, 0).finished();
   CHECK(config_error_of([&] { ObstacleTracker(3, wrong); }).find("reach (a)[i] must be >= 0") != std::string::npos);
 }
+
+TEST_CASE("nominal_step_over: no stride modulation from the reflex's lift-off until the step-over ends",
+          "[controller][reflex]") {
+  // bl held at -0.04 with k_bl 2: k_bl bl = -0.08 rad on every tick but those
+  // that begin with the reflex swinging or holding, where it is 0. The
+  // modulation is set before the reflex's update, so the lift-off tick
+  // itself still has it and the tick the hold ends has none.
+  for (const bool nominal : {false, true}) {
+    using Spied = Controller<Lms, ConfidenceRate, GaussianGain, StmMap, SpyCpg>;
+    Spied::Params p;
+    p.stride_gain = 2.0;
+    p.reflex.hip_hold = 0.1;
+    p.nominal_step_over = nominal;
+    p.map.tau_bl = 1e9;
+    Spied c(p);
+    auto set_bl = [](const char* name, auto& member, auto&&...) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Scalar>) {
+        if (std::string(name) == "map.bl") member = -0.04;
+      }
+    };
+    c.visit_state(set_bl);
+    Vector f = Vector::Zero(8), r = Vector::Constant(10, 300.0), q = Vector::Zero(8);
+    TickInput in;
+    in.stride_length = 0.1;
+    in.obstacle_distance = 0.05;  // armed at once
+    int stepping_ticks = 0;
+    for (int t = 0; t < 2000; ++t) {
+      const bool stepping = c.reflex().active() || c.reflex().holding();
+      REQUIRE(c.tick(f, r, in, q).status == TickStatus::ok);
+      CAPTURE(nominal, t);
+      CHECK(c.cpg().modulation == hurdle_test::Approx(nominal && stepping ? 0.0 : -0.08).margin(1e-12));
+      stepping_ticks += stepping ? 1 : 0;
+    }
+    CHECK(stepping_ticks >= 350);  // the 250-tick swing and the 100-tick hold
+  }
+}

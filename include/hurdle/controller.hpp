@@ -165,6 +165,11 @@ class Controller {
     /// memory of the obstacle just passed does not modulate what follows.
     /// false: the dissertation's, memories decay only (docs/learning.md §16).
     bool forget_after_reflex = false;
+    /// true: from the reflex's lift-off until the step-over ends, k_bl bl
+    /// is not applied, so every leg steps over with the nominal gait and the
+    /// learned change shapes the approach only. false: the dissertation's,
+    /// k_bl bl on every tick (docs/learning.md §19).
+    bool nominal_step_over = false;
     /// true: every step-over is a lesson, not only a touch. The reflex's
     /// lift-off distance d (the one it armed from, in strides L) is
     /// compared with lift_off_target: beyond lift_off_tolerance of it, the
@@ -220,6 +225,9 @@ class Controller {
       v(ParamInfo{"forget_after_reflex", "", "the map forgets its memories when a step-over ends (swing and hold)", "",
                   Bounds::any()},
         p.forget_after_reflex);
+      v(ParamInfo{"nominal_step_over", "", "no stride modulation from the reflex's lift-off until the step-over ends",
+                  "", Bounds::any()},
+        p.nominal_step_over);
       v(ParamInfo{"lift_off_learning", "", "each step-over's lift-off distance is a graded learning signal", "",
                   Bounds::any()},
         p.lift_off_learning);
@@ -319,7 +327,7 @@ class Controller {
     // <= kMaxAngle, less the modulation) and targets_ of size 8.
     (void)detail::status_of([&] { return map_.integrate(bin, in.dt); });
     // CPG: k_bl bl on every leg's hip amplitude (Eq. 3.30).
-    const Scalar modulation = stride_modulation();
+    const Scalar modulation = params_.nominal_step_over && stepping_over() ? Scalar(0) : stride_modulation();
     (void)detail::status_of([&] { return cpg_.set_stride_modulation(modulation); });
     (void)detail::status_of([&] { return cpg_.step(in.dt); });
     // Reflex, from the stepping leg's swing after this step; its boost

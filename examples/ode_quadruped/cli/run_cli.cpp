@@ -241,6 +241,11 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
                   "true: the map clears its memories when a step-over ends (the reflex swing and its hip hold); "
                   "false: they decay only, the dissertation's")
       ->capture_default_str();
+  app->add_option("--nominal-step-over", o.learner.nominal_step_over,
+                  "true: no stride modulation from the reflex's lift-off until the step-over ends, so every leg "
+                  "steps over with the nominal gait (false: k_bl bl on every tick, the dissertation's; "
+                  "docs/learning.md §19)")
+      ->capture_default_str();
   app->add_option("--lift-off-learning", o.learner.lift_off_learning,
                   "true: every step-over's lift-off distance is a learning signal, graded by its distance from "
                   "--lift-off-target, and grades the touches' signals too (false: touches only, strength 1, the "

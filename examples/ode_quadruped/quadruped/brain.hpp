@@ -61,6 +61,8 @@ struct LearnerSettings {
   /// hurdle::Controller::Params::forget_after_reflex: each approach is
   /// judged on its own, not on the previous trial's memory (docs/learning.md §17).
   bool forget_after_reflex = true;
+  /// hurdle::Controller::Params::nominal_step_over.
+  bool nominal_step_over = false;
   /// The sign a learning signal applies with: "touch" (Eq. 3.28) or "response" (hurdle::SignalSign).
   std::string signal_sign = "touch";
   /// hurdle::Controller::Params::lift_off_learning, its target and
@@ -124,6 +126,7 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.map.stm_tau_rise = ls.stm_tau_rise;
   p.map.readout = choice_of<hurdle::Readout>(ls.readout, "readout", {"phase", "stride"});
   p.forget_after_reflex = ls.forget_after_reflex;
+  p.nominal_step_over = ls.nominal_step_over;
   p.map.signal_sign = choice_of<hurdle::SignalSign>(ls.signal_sign, "signal sign", {"touch", "response"});
   p.max_stride_modulation = ls.max_stride_modulation;
   p.lift_off_learning = ls.lift_off_learning;
