@@ -20,3 +20,11 @@ target_compile_options(hurdle_fuzz_layers_ndebug PRIVATE
   -DNDEBUG -g -O1 -fno-omit-frame-pointer
   -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 target_link_options(hurdle_fuzz_layers_ndebug PRIVATE -fsanitize=fuzzer,address,undefined)
+# For the long runs (>= 10^7 inputs, README.md): UBSan and the harness's own
+# checks, assertions on, without ASan's ~10x slowdown.
+add_executable(hurdle_fuzz_layers_long fuzz_layers.cpp)
+target_link_libraries(hurdle_fuzz_layers_long PRIVATE hurdle::hurdle)
+set_target_properties(hurdle_fuzz_layers_long PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+target_compile_options(hurdle_fuzz_layers_long PRIVATE
+  -UNDEBUG -g -O2 -fsanitize=fuzzer,undefined -fno-sanitize-recover=undefined)
+target_link_options(hurdle_fuzz_layers_long PRIVATE -fsanitize=fuzzer,undefined)
