@@ -254,6 +254,17 @@ class SpyCpg {
   long ticks_ = 0;
 };
 
+/// The map's output bl of c set to `value`, as a state loader would.
+template <class Ctrl>
+void set_bl(Ctrl& c, Scalar value) {
+  auto set = [value](const char* name, auto& member, auto&&...) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Scalar>) {
+      if (std::string(name) == "map.bl") member = value;
+    }
+  };
+  c.visit_state(set);
+}
+
 /// The boosted leg's total hip amplitude change (modulation + boost) on every
 /// tick of the reflex swing, with the map's output bl held at a known value.
 std::vector<Scalar> reflex_hip_change(bool ignores_modulation, Scalar max_modulation = 1e300) {
@@ -266,13 +277,8 @@ std::vector<Scalar> reflex_hip_change(bool ignores_modulation, Scalar max_modula
   p.max_stride_modulation = max_modulation;
   p.map.tau_bl = 1e9;  // bl stays where it is put for the few seconds of this test
   Spied c(p);
-  // The map's bl, set as a state loader would: k_bl bl = 2 * (-0.04) = -0.08 rad.
-  auto set_bl = [](const char* name, auto& member, auto&&...) {
-    if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Scalar>) {
-      if (std::string(name) == "map.bl") member = -0.04;
-    }
-  };
-  c.visit_state(set_bl);
+  // k_bl bl = 2 * (-0.04) = -0.08 rad.
+  set_bl(c, -0.04);
   Vector f = Vector::Zero(8), r = Vector::Constant(10, 300.0), q = Vector::Zero(8);
   TickInput in;
   in.stride_length = 0.1;
@@ -705,12 +711,7 @@ TEST_CASE("nominal_step_over: no stride modulation from the reflex's lift-off un
     p.nominal_step_over = nominal;
     p.map.tau_bl = 1e9;
     Spied c(p);
-    auto set_bl = [](const char* name, auto& member, auto&&...) {
-      if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Scalar>) {
-        if (std::string(name) == "map.bl") member = -0.04;
-      }
-    };
-    c.visit_state(set_bl);
+    set_bl(c, -0.04);
     Vector f = Vector::Zero(8), r = Vector::Constant(10, 300.0), q = Vector::Zero(8);
     TickInput in;
     in.stride_length = 0.1;
