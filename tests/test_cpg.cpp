@@ -1201,3 +1201,22 @@ TEST_CASE("reflex hip_hold: the hip boost outlasts the touchdown - the knee's do
     expect_config_error([&] { StepOverReflex r(p); }, "hip_hold");
   }
 }
+
+TEST_CASE("a period so long that the time-exact rates overflow is refused, not accepted as inf > 0", "[cpg][hopf]") {
+  // With T = DBL_MAX and beta_d = 0.001, (1 - beta_d) T is within 0.1 % of
+  // DBL_MAX and a = ((1 - beta_d) T - c eps) / pi adds c eps > 0 to it: a
+  // overflows, and st = a + c, sw = a are inf. At T = 1 the same beta_d has
+  // st < 0 (stance shorter than the switch's leak), so it is refused there
+  // too. Found by the layers fuzzer: the CPG integrated inf rates to NaN.
+  hurdle::HopfNetwork network(hurdle::HopfNetwork::Options{});
+  Scalar st = 0, sw = 0;
+  CHECK_FALSE(network.rates(0.001, 1.0, st, sw));
+  CHECK_FALSE(network.rates(0.001, std::numeric_limits<Scalar>::max(), st, sw));
+  CHECK(network.rates(0.5, std::numeric_limits<Scalar>::max(), st, sw));  // c = 0, a = T / (2 pi): finite
+  CHECK(st == sw);
+  CHECK(std::isfinite(st));
+  HopfCpg cpg(HopfCpg::Params{});
+  REQUIRE(cpg.set_period(std::numeric_limits<Scalar>::max()) == Status::ok);  // beta_d 0.75: finite rates
+  CHECK(cpg.set_gait(Gait{0.001, 0.5}) == Status::bad_value);
+  CHECK(cpg.target_gait().duty_factor == HopfCpg::Params{}.gait.duty_factor);
+}

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "hurdle/cpg/concept.hpp"
 #include "hurdle/cpg/detail/small_angle.hpp"
@@ -180,18 +181,21 @@ class HopfNetwork {
   ///   stance β_d T = π a + c (π − ε) and swing (1 − β_d) T = π a + c ε,
   ///   i.e. c = (2β_d − 1) T / (π − 2ε), a = ((1 − β_d) T − c ε) / π,
   ///   ε = switch_leak(b).
-  /// Returns false if a rate would not be positive (β_d too close to 0 or 1 for b).
+  /// Returns false if a rate would not be a finite positive number (β_d
+  /// too close to 0 or 1 for b, or a T so long that a overflows: at
+  /// T = DBL_MAX every β_d would pass as inf > 0).
   bool rates(Scalar duty, Scalar period, Scalar& st, Scalar& sw) const noexcept {
     if (o_.frequency_switch == FrequencySwitch::kArithmetic) {
       st = kPi / (duty * period);
       sw = kPi / ((1 - duty) * period);
-      return true;
+    } else {
+      const Scalar c = (2 * duty - 1) * period / (kPi - 2 * leak_);
+      const Scalar a = ((1 - duty) * period - c * leak_) / kPi;
+      st = a + c;
+      sw = a;
     }
-    const Scalar c = (2 * duty - 1) * period / (kPi - 2 * leak_);
-    const Scalar a = ((1 - duty) * period - c * leak_) / kPi;
-    st = a + c;
-    sw = a;
-    return st > 0 && sw > 0;
+    constexpr Scalar kLargest = std::numeric_limits<Scalar>::max();
+    return st > 0 && sw > 0 && st <= kLargest && sw <= kLargest;
   }
 
   static constexpr Scalar kPi = 3.14159265358979323846;
