@@ -274,6 +274,36 @@ TEMPLATE_TEST_CASE("a predictor fed extreme inputs refuses or stays finite", "[m
   }
 }
 
+TEMPLATE_TEST_CASE("an inverse Hessian update whose entries would overflow is refused before it writes", "[misuse][predict]",
+                   Newton, Rls) {
+  // Found by fuzzing: after one ordinary input, u = [1, -1e100, -1e100]
+  // repeated. Each rank-1 term alone fits, but their cancellation leaves
+  // P_j with entries ~1e158 on the second update, and the third took them
+  // past DBL_MAX (-inf, status ok). Refused or finite, never both written.
+  TestType p(kShape, typename TestType::Params{});
+  const Vector d = filled(3, 0.5), mu = filled(3, 1.0);
+  Vector u(3);
+  u << 1, -1.9607537956816967, 0.47220569161516757;
+  REQUIRE(ok(p.observe(0, u)));
+  REQUIRE(ok(p.learn(0, u, d, mu)));
+  u << 1, -1e100, -1e100;
+  for (int n = 0; n < 6; ++n) {
+    const Snapshot before = snapshot(p);
+    const Status o = p.observe(0, u);
+    CHECK((o == Status::ok || o == Status::non_finite));
+    if (o != Status::ok) {
+      CHECK(snapshot(p) == before);
+      continue;
+    }
+    const Snapshot observed = snapshot(p);
+    const Status l = p.learn(0, u, d, mu);
+    CHECK((l == Status::ok || l == Status::non_finite));
+    if (l != Status::ok) CHECK(snapshot(p) == observed);
+    CHECK(p.inverse_hessian(0).allFinite());
+  }
+  CHECK(all_finite(p));
+}
+
 TEST_CASE("Newton refuses learn without observe - the step it would take diverges", "[misuse][predict][newton]") {
   // Without the Hessian update the step is P u d with P = p0 I = 1e3 I: at
   // u = [1, 1, 1] it moves h by 3e3 d, overshooting by a factor ~3e3.

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -478,13 +479,19 @@ TEST_CASE("forget_add_regularise equals the inverse of lambda H + u u^T + rho e_
   for (Scalar rho : {0.0, 0.3}) {
     Matrix p = p0;
     Vector g(n), c(n);
-    const auto [denom, beta] = detail::forget_add_regularise(p, u, lambda, k, rho, g, c);
+    Scalar bound = std::numeric_limits<Scalar>::infinity();  // unknown: computed from p
+    const auto [denom, beta] = detail::forget_add_regularise(p, u, lambda, k, rho, g, c, bound);
     Matrix h = lambda * a + u * u.transpose();
     const Matrix forgotten = h.inverse();
     h(k, k) += rho;
     const Matrix expected = h.inverse();
     for (Index col = 0; col < n; ++col)
       for (Index r = 0; r <= col; ++r) CHECK(p(r, col) == Approx(expected(r, col)).margin(1e-12));
+    // The bound it returns covers the new entries, from the old ones and the two rank-1 terms.
+    CHECK(bound >= expected.cwiseAbs().maxCoeff() * (1 - 1e-12));
+    const Scalar forgotten_max = forgotten.col(k).cwiseAbs().maxCoeff();
+    CHECK(bound <= (p0.cwiseAbs().maxCoeff() + (p0 * u).squaredNorm() / (lambda + u.dot(p0 * u))) / lambda +
+                       rho * forgotten_max * forgotten_max + 1e-12);
     CHECK(g.isApprox(p0 * u, 1e-13));
     CHECK(denom == Approx(lambda + u.dot(p0 * u)));
     if (rho > 0) {

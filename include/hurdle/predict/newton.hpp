@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "hurdle/detail/finite.hpp"
 #include "hurdle/predict/detail/symmetric.hpp"
@@ -65,6 +66,7 @@ class Newton {
     weights_ = Matrix::Zero(n, shape.cells());
     bound_ = detail::WeightBound(shape.phases);
     inverse_hessians_ = detail::stacked_identities(n, shape.phases, params.initial_inverse);
+    inverse_bounds_ = Vector::Constant(shape.phases, params.initial_inverse);
     updates_ = Vector::Zero(shape.phases);
     regulariser_ = detail::regulariser_size(params.regularization, params.forgetting, n);
     gain_ = Vector::Zero(n);
@@ -87,7 +89,8 @@ class Newton {
     const Index n = shape_.inputs();
     auto p = inverse_hessians_.middleCols(j * n, n);
     const auto k = static_cast<Index>(updates_(j)) % n;
-    const auto [denom, beta] = detail::forget_add_regularise(p, u, params_.forgetting, k, regulariser_, work_, column_);
+    const auto [denom, beta] = detail::forget_add_regularise(p, u, params_.forgetting, k, regulariser_, work_, column_,
+                                                               inverse_bounds_(j));
     if (!(denom > 0)) return Status::non_finite;
     updates_(j) += 1.0;
     const Scalar inverse_denom = 1.0 / denom;
@@ -152,6 +155,7 @@ class Newton {
     gain_phase_ = -1;  // a visitor may load new P_j: the kept P_j u would be stale
     observed_phase_ = -1;
     bound_.invalidate();
+    inverse_bounds_.setConstant(std::numeric_limits<Scalar>::infinity());
     visit_members(*this, visit);
   }
   template <class Visitor>
@@ -181,6 +185,7 @@ class Newton {
   Scalar gain_max_ = 0;        // max |gain_|, +inf if not finite
   Index observed_phase_ = -1;  // phase observed since its last learn (-1: none)
   detail::WeightBound bound_;  // derived from weights_, not visited
+  Vector inverse_bounds_;      // per phase, >= max |P_j| (+inf: unknown); derived, not visited
 };
 
 static_assert(is_predictor_v<Newton>, "Newton must model hurdle::Predictor (see hurdle/predict/concept.hpp)");

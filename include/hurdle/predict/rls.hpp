@@ -55,6 +55,7 @@ class Rls {
     weights_ = Matrix::Zero(n, shape.cells());
     bound_ = detail::WeightBound(shape.phases);
     inverse_hessians_ = detail::stacked_identities(n, shape.phases, params.initial_inverse);
+    inverse_bounds_ = Vector::Constant(shape.phases, params.initial_inverse);
     updates_ = Vector::Zero(shape.phases);
     forgetting_ = Vector::Ones(shape.phases);
     gain_ = Vector::Zero(n);
@@ -90,7 +91,7 @@ class Rls {
     // Forgetting update and regulariser in one pass; gain_ = P_old u. The
     // gain times max|d| is checked with it, so a refusal changes nothing.
     const Scalar room = bound_.room(weights_, shape_.sensors, j);
-    const Scalar denom = detail::forget_add_regularise(p, u, lambda, k, rho, gain_, column_, dmax, room).first;
+    const Scalar denom = detail::forget_add_regularise(p, u, lambda, k, rho, gain_, column_, inverse_bounds_(j), dmax, room).first;
     if (!(denom > 0)) return Status::non_finite;
     forgetting_(j) = lambda;
     gain_ /= denom;  // k = P_old u / (lambda + u^T P_old u), the P_new u of the update before the regulariser
@@ -113,7 +114,8 @@ class Rls {
 
   template <class Visitor>
   void visit_state(Visitor& visit) {
-    bound_.invalidate();  // a visitor may load new weights
+    bound_.invalidate();  // a visitor may load new weights and P_j
+    inverse_bounds_.setConstant(std::numeric_limits<Scalar>::infinity());
     visit_members(*this, visit);
   }
   template <class Visitor>
@@ -139,6 +141,7 @@ class Rls {
   Vector gain_;
   Vector column_;  // workspace: the regulariser's c = P e_k
   detail::WeightBound bound_;  // derived from weights_, not visited
+  Vector inverse_bounds_;      // per phase, >= max |P_j| (+inf: unknown); derived, not visited
 };
 
 static_assert(is_predictor_v<Rls>, "Rls must model hurdle::Predictor (see hurdle/predict/concept.hpp)");

@@ -51,6 +51,16 @@ void upper_rank_update(Block&& p, ConstVectorView v, Scalar alpha, Scalar scale)
   }
 }
 
+/// Largest |P_ij| over the upper triangle of the block p (+inf if one is
+/// not finite): the exact value forget_add_regularise falls back on when its
+/// running bound would refuse.
+template <class Block>
+Scalar upper_max_abs(const Block& p) noexcept {
+  Scalar m = 0;
+  for (Index c = 0; c < p.cols(); ++c) m = std::max(m, max_abs_or_inf(p.col(c).head(c + 1)));
+  return m;
+}
+
 /// Two rank-1 updates of P = H^{-1} in one pass over the triangle:
 ///   forgetting (Sherman-Morrison) for H <- lambda H + u u^T:
 ///     P <- (P - g g^T / (lambda + u^T g)) / lambda, g = P u;
@@ -63,47 +73,61 @@ void upper_rank_update(Block&& p, ConstVectorView v, Scalar alpha, Scalar scale)
 /// what the two updates in sequence give.
 /// Refused, P untouched, when the update would not be finite: g not finite,
 /// lambda + u^T g not a finite positive number (P no longer positive
-/// definite, or u so large that u^T P u overflows), or the rank-1 term
-/// g g^T / (lambda (lambda + u^T g)) (or the gain g / denom times `partner`,
-/// the largest factor the caller multiplies the gain by) past DBL_MAX / 4
-/// or past `room`, what the caller's weights can still take.
+/// definite, or u so large that u^T P u overflows), a new entry's bound
+/// (|P| + |g|^2 / denom) / lambda + |beta| |c|^2 past DBL_MAX / 4, or the
+/// gain g / denom times `partner` (the largest factor the caller multiplies
+/// the gain by) past DBL_MAX / 4 or past `room`, what the caller's weights
+/// can still take.
+/// @param p_bound in: max |P_ij| of the upper triangle or a bound of it
+///        (+inf: unknown); out: a bound of the new P's (unchanged if refused).
+///        A bound rises by ~1/lambda per update while P need not, so it is
+///        recomputed exactly (upper_max_abs) when it alone would refuse.
 /// @param g work vector: P_old u on return
 /// @param c work vector: c = P e_k of the forgotten P on return (if rho > 0)
 /// @return {lambda + u^T g, rho / (1 + rho c_k)} (the second 0 if rho <= 0);
 ///         {NaN, 0} if refused
 template <class Block>
 std::pair<Scalar, Scalar> forget_add_regularise(Block&& p, ConstVectorView u, Scalar lambda, Index k, Scalar rho,
-                                               VectorView g, VectorView c, Scalar partner = 0,
+                                               VectorView g, VectorView c, Scalar& p_bound, Scalar partner = 0,
                                                Scalar room = std::numeric_limits<Scalar>::max()) noexcept {
+  constexpr Scalar kRoom = 0.25 * std::numeric_limits<Scalar>::max();
+  constexpr std::pair<Scalar, Scalar> kRefused{std::numeric_limits<Scalar>::quiet_NaN(), 0.0};
   symmetric_product(p, u, g);
   const Scalar denom = lambda + u.dot(g);
-  {
-    constexpr Scalar kRoom = 0.25 * std::numeric_limits<Scalar>::max();
-    const Scalar gmax = max_abs_or_inf(g);  // +inf if g is not finite
-    const Scalar ratio = gmax / denom;
-    if (!(denom > 0 && denom <= kRoom && ratio * gmax <= kRoom * lambda && ratio * partner <= kRoom &&
-          ratio * partner <= room))
-      return {std::numeric_limits<Scalar>::quiet_NaN(), 0.0};
-  }
+  const Scalar gmax = max_abs_or_inf(g);  // +inf if g is not finite
+  const Scalar ratio = gmax / denom;
+  if (!(denom > 0 && denom <= kRoom && ratio * partner <= kRoom && ratio * partner <= room)) return kRefused;
   const Scalar alpha = -1.0 / denom;
   const Scalar scale = lambda != 1.0 ? 1.0 / lambda : 1.0;
-  if (rho <= 0.0) {
-    upper_rank_update(p, g, alpha, scale);
-    return {denom, 0.0};
-  }
   const Index n = p.rows();
   const Index ld = p.outerStride();
   Scalar* a = p.data();
   const Scalar* x = g.data();
   Scalar* y = c.data();
-  for (Index i = 0; i < n; ++i) {
-    // Entry (min(i, k), max(i, k)) of the forgotten P, as upper_rank_update computes it.
-    const Index r = i <= k ? i : k;
-    const Index col = i <= k ? k : i;
-    const Scalar forgotten = a[col * ld + r] + alpha * x[col] * x[r];
-    y[i] = scale == 1.0 ? forgotten : forgotten * scale;
+  Scalar beta = 0.0;
+  Scalar regulariser_term = 0.0;  // max |beta c c^T|
+  if (rho > 0.0) {
+    for (Index i = 0; i < n; ++i) {
+      // Entry (min(i, k), max(i, k)) of the forgotten P, as upper_rank_update computes it.
+      const Index r = i <= k ? i : k;
+      const Index col = i <= k ? k : i;
+      const Scalar forgotten = a[col * ld + r] + alpha * x[col] * x[r];
+      y[i] = scale == 1.0 ? forgotten : forgotten * scale;
+    }
+    beta = rho / (1.0 + rho * y[k]);
+    const Scalar ymax = max_abs_or_inf(c);
+    regulariser_term = std::abs(beta) * ymax * ymax;
   }
-  const Scalar beta = rho / (1.0 + rho * y[k]);
+  // Every new entry is at most this in magnitude; checked before any is written.
+  const auto entry_bound = [&](Scalar pmax) { return (pmax + ratio * gmax) * scale + regulariser_term; };
+  Scalar next_bound = entry_bound(p_bound);
+  if (!(next_bound <= kRoom)) next_bound = entry_bound(upper_max_abs(p));
+  if (!(next_bound <= kRoom)) return kRefused;
+  p_bound = next_bound;
+  if (rho <= 0.0) {
+    upper_rank_update(p, g, alpha, scale);
+    return {denom, 0.0};
+  }
   for (Index col = 0; col < n; ++col) {
     Scalar* column = a + col * ld;
     const Scalar axc = alpha * x[col];
