@@ -20,7 +20,6 @@
 #include <vector>
 
 #include <hurdle/hurdle.hpp>
-#include <hurdle/hurdle.hpp>
 #include <hurdle/io/state_file.hpp>
 
 #include <unistd.h>
@@ -454,7 +453,47 @@ TEST_CASE("the CPG's setters refuse an angle beyond its bound - so every set-poi
     REQUIRE(q.allFinite());
     REQUIRE(q.cwiseAbs().maxCoeff() <= 100 + 400 * 10);
   }
-  CHECK(cpg.invalid_state() == nullptr);  // a state the setters reach is one a file may hold
+  CHECK(state_rule_break(cpg).empty());  // a state the setters reach is one a file may hold
+}
+
+namespace {
+/// Writes value into the first element of the state member named member.
+struct SetFirstValue {
+  const char* member;
+  Scalar value;
+  template <class T>
+  void operator()(const char* name, T& m, StateRule = StateRule::finite) {
+    if (std::string(name) != member) return;
+    if constexpr (std::is_same_v<T, Scalar>) m = value;
+    if constexpr (std::is_same_v<T, HopfCpg::Vector4>) m(0) = value;
+  }
+};
+}  // namespace
+
+TEST_CASE("a CPG state member that holds a parameter is checked against that parameter's bounds", "[misuse][cpg][io]") {
+  // hip_base holds the hip_amplitude parameter, duty_factor the gait's: the
+  // value a constructor refuses is the value a loaded state is refused for,
+  // and the rule names the same range.
+  HopfCpg::Params p;
+  p.hip_amplitude(0) = 150;  // past kMaxAngle = 100 rad
+  CHECK_THROWS_AS(HopfCpg(p), ConfigError);
+  p.hip_amplitude(0) = 0.3;
+  p.gait.duty_factor = 1.0;
+  CHECK_THROWS_AS(HopfCpg(p), ConfigError);
+
+  const auto after = [](const char* member, Scalar value) {
+    HopfCpg cpg{HopfCpg::Params{}};
+    SetFirstValue set{member, value};
+    cpg.visit_state(set);
+    return state_rule_break(cpg);
+  };
+  CHECK(after("hip_base", 0.3).empty());
+  CHECK(after("hip_base", 150) == "hip_base (in [0, 100])");
+  CHECK(after("duty_factor", 1.0) == "duty_factor (in (0, 1))");
+  CHECK(after("x", 10.5) == "x (in [-10, 10])");
+  CHECK(after("time", -1) == "time (>= 0 and finite)");
+  // A rule tying two members together: a period shorter than 20 sub-steps.
+  CHECK(after("period", 0.01) == "cpg.period (>= 20 max_substep)");
 }
 
 TEST_CASE("the reflex refuses a bad dt and changes nothing", "[misuse][cpg][reflex]") {

@@ -20,6 +20,7 @@
 #include "hurdle/predict/lms.hpp"
 #include "hurdle/predict/rate.hpp"
 #include "hurdle/raw/stride_divider.hpp"
+#include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {

@@ -5,6 +5,7 @@
 
 #include "hurdle/config.hpp"
 #include "hurdle/types.hpp"
+#include "hurdle/state_rule.hpp"
 #include "hurdle/cpg/concept.hpp"
 #include "hurdle/learn/concept.hpp"
 #include "hurdle/novelty/concept.hpp"

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "hurdle/params.hpp"
+#include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {

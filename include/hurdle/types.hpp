@@ -56,19 +56,6 @@ enum class Status {
   bad_order,   ///< a call the model cannot step from in this order (Newton: learn before observe)
 };
 
-/// What a state member's values must satisfy beyond being finite: a
-/// component passes it with the member to its visit_state visitor
-/// (v(name, member, rule)), and a loaded state file is refused unless every
-/// value obeys it, so a loaded state is one the layer could have reached.
-enum class StateRule {
-  finite,         ///< any finite real, any integer (the default)
-  non_negative,   ///< >= 0
-  positive,       ///< > 0
-  unit,           ///< in [0, 1]
-  count,          ///< a whole number in [0, 2^53] (kept as a real or an integer)
-  phase_or_none,  ///< an integer phase in [0, n_p), or -1
-};
-
 /// Thrown by constructors for an invalid configuration; the message names
 /// the parameter and the bound it broke.
 class ConfigError : public std::invalid_argument {

@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <string>
 #include <limits>
 #include <type_traits>
 #include <utility>
@@ -288,8 +289,8 @@ void fuzz_cpg(Bytes& in) {
     const Status s = cpg.joint_targets(q);
     if ((s == Status::ok) != (q.size() == 2 * kLegCount)) fail("joint_targets size check");
     if (s == Status::ok && !q.allFinite()) fail("non-finite set-point");
-    if (const char* bad = cpg.invalid_state()) {
-      std::fprintf(stderr, "  %s\n", bad);
+    if (const std::string bad = state_rule_break(cpg); !bad.empty()) {
+      std::fprintf(stderr, "  %s\n", bad.c_str());
       fail("the CPG reached a state a file may not hold");
     }
   }

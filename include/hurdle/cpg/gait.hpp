@@ -24,10 +24,13 @@ struct Gait {
   Scalar duty_factor = 0.75;
   Scalar phase_relation = 0.75;
 
+  static constexpr Bounds kDutyFactorRange = Bounds::between(0, 1);
+  static constexpr Bounds kPhaseRelationRange = Bounds::from_below(0, 1);
+
   template <class P, class V, detail::if_params<P, Gait> = 0>
   friend void visit_params(P& p, V&& v) {
-    v(ParamInfo{"duty_factor", "beta_d", "the stance share of the stride", "", Bounds::between(0, 1)}, p.duty_factor);
-    v(ParamInfo{"phase_relation", "phi", "how far the hind leg lags its fore leg", "stride", Bounds::from_below(0, 1)},
+    v(ParamInfo{"duty_factor", "beta_d", "the stance share of the stride", "", kDutyFactorRange}, p.duty_factor);
+    v(ParamInfo{"phase_relation", "phi", "how far the hind leg lags its fore leg", "stride", kPhaseRelationRange},
       p.phase_relation);
   }
 
@@ -40,7 +43,7 @@ struct Gait {
 
   /// True when β_d is in (0, 1) and φ in [0, 1) (NaN fails both).
   constexpr bool valid() const noexcept {
-    return duty_factor > 0 && duty_factor < 1 && phase_relation >= 0 && phase_relation < 1;
+    return kDutyFactorRange.contains(duty_factor) && kPhaseRelationRange.contains(phase_relation);
   }
 
   /// A user-defined gait; throws ConfigError naming the parameter and bound.

@@ -15,6 +15,7 @@
 #include "hurdle/cpg/gait.hpp"
 #include "hurdle/cpg/hopf_network.hpp"
 #include "hurdle/params.hpp"
+#include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -78,6 +79,19 @@ class HopfCpg {
   /// turns, and with |x|, |z| <= 10 every set-point stays finite
   /// (|q| <= 100 + 400 * 10), so finite inputs never give a non-finite q.
   static constexpr Scalar kMaxAngle = 100.0;
+  /// Largest |x| and |z| a loaded state may hold: the limit cycle has radius
+  /// sqrt(mu) <= 1, and far outside it the radial term x (mu - r^2) makes
+  /// the RK4 sub-step diverge.
+  static constexpr Scalar kMaxLoadedRadius = 10.0;
+  /// The ranges, written once for the parameters, the setters and the rules
+  /// a loaded state is checked against (visit_state).
+  static constexpr Bounds kPeriodRange = Bounds::above(0);
+  static constexpr Bounds kAmplitudeRange = Bounds::in(0, kMaxAngle);           ///< a base amplitude
+  static constexpr Bounds kSignedAngleRange = Bounds::in(-kMaxAngle, kMaxAngle);  ///< an offset, the modulation
+  static constexpr Bounds kBoostRange = Bounds::in(-2 * kMaxAngle, 2 * kMaxAngle);
+  /// An amplitude in effect filters towards base + boost + modulation.
+  static constexpr Bounds kAmplitudeInEffectRange = Bounds::in(0, 4 * kMaxAngle);
+  static constexpr Bounds kLoadedRadiusRange = Bounds::in(-kMaxLoadedRadius, kMaxLoadedRadius);
 
   /// Configuration (visit_params says what each field is).
   struct Params {
@@ -107,7 +121,7 @@ class HopfCpg {
 
     template <class P, class V, detail::if_params<P, Params> = 0>
     friend void visit_params(P& p, V&& v) {
-      v(ParamInfo{"period", "T", "the stride period", "s", Bounds::above(0)}, p.period);
+      v(ParamInfo{"period", "T", "the stride period", "s", kPeriodRange}, p.period);
       detail::visit_nested(p.gait, "gait", v);
       v(ParamInfo{"sequence", "", "the order in which the paws touch down", "", Bounds::in(0, 1), "lateral|diagonal"},
         p.sequence);
@@ -136,13 +150,13 @@ class HopfCpg {
         p.knee_smoothing);
       v(ParamInfo{"reference_leg", "", "the leg whose stride stride_phase() reports", "", Bounds::from_below(0, 4)},
         p.reference_leg);
-      v(ParamInfo{"hip_amplitude", "A_hip", "hip-swing amplitude per leg", "rad", Bounds::in(0, kMaxAngle)},
+      v(ParamInfo{"hip_amplitude", "A_hip", "hip-swing amplitude per leg", "rad", kAmplitudeRange},
         p.hip_amplitude);
-      v(ParamInfo{"hip_offset", "O_hip", "hip offset per leg", "rad", Bounds::in(-kMaxAngle, kMaxAngle)},
+      v(ParamInfo{"hip_offset", "O_hip", "hip offset per leg", "rad", kSignedAngleRange},
         p.hip_offset);
-      v(ParamInfo{"knee_amplitude", "A_knee", "knee amplitude per leg", "rad", Bounds::in(0, kMaxAngle)},
+      v(ParamInfo{"knee_amplitude", "A_knee", "knee amplitude per leg", "rad", kAmplitudeRange},
         p.knee_amplitude);
-      v(ParamInfo{"knee_offset", "O_knee", "knee offset per leg", "rad", Bounds::in(-kMaxAngle, kMaxAngle)},
+      v(ParamInfo{"knee_offset", "O_knee", "knee offset per leg", "rad", kSignedAngleRange},
         p.knee_offset);
       v(ParamInfo{"hip_sign", "s", "+1 or -1 per leg, so that stance sweeps backwards", "", Bounds::in(-1, 1)},
         p.hip_sign);
@@ -254,7 +268,7 @@ class HopfCpg {
   /// Adds a (rad) to the hip-swing amplitude of every leg (k_bl · bl); filtered with τ_a.
   /// @return bad_value, keeping the previous one, unless |a| <= kMaxAngle.
   [[nodiscard]] Status set_stride_modulation(Scalar a) noexcept {
-    if (!(std::abs(a) <= kMaxAngle)) return Status::bad_value;
+    if (!kSignedAngleRange.contains(a)) return Status::bad_value;
     modulation_ = a;
     return Status::ok;
   }
@@ -265,7 +279,7 @@ class HopfCpg {
   ///         not within +-2 kMaxAngle, changing nothing; else ok.
   [[nodiscard]] Status set_leg_boost(Index leg, Scalar hip, Scalar knee) noexcept {
     if (leg < 0 || leg >= kLegCount) return Status::bad_phase;
-    if (!(std::abs(hip) <= 2 * kMaxAngle) || !(std::abs(knee) <= 2 * kMaxAngle)) return Status::bad_value;
+    if (!kBoostRange.contains(hip) || !kBoostRange.contains(knee)) return Status::bad_value;
     hip_boost_(leg) = hip;
     knee_boost_(leg) = knee;
     return Status::ok;
@@ -276,7 +290,7 @@ class HopfCpg {
   /// and no change.
   [[nodiscard]] Status set_amplitudes(Index leg, Scalar hip, Scalar knee) noexcept {
     if (leg < 0 || leg >= kLegCount) return Status::bad_phase;
-    if (!(hip >= 0 && hip <= kMaxAngle) || !(knee >= 0 && knee <= kMaxAngle)) return Status::bad_value;
+    if (!kAmplitudeRange.contains(hip) || !kAmplitudeRange.contains(knee)) return Status::bad_value;
     hip_base_(leg) = hip;
     knee_base_(leg) = knee;
     return Status::ok;
@@ -286,7 +300,7 @@ class HopfCpg {
   /// for a leg outside [0, 4), bad_value for an offset outside, and no change.
   [[nodiscard]] Status set_offsets(Index leg, Scalar hip, Scalar knee) noexcept {
     if (leg < 0 || leg >= kLegCount) return Status::bad_phase;
-    if (!(std::abs(hip) <= kMaxAngle) || !(std::abs(knee) <= kMaxAngle)) return Status::bad_value;
+    if (!kSignedAngleRange.contains(hip) || !kSignedAngleRange.contains(knee)) return Status::bad_value;
     hip_offset_target_(leg) = hip;
     knee_offset_target_(leg) = knee;
     return Status::ok;
@@ -317,45 +331,18 @@ class HopfCpg {
     return Status::ok;
   }
 
-  /// Largest |x| and |z| a loaded state may hold: the limit cycle has radius
-  /// sqrt(mu) <= 1, and far outside it the radial term x (mu - r^2) makes
-  /// the RK4 sub-step diverge.
-  static constexpr Scalar kMaxLoadedRadius = 10.0;
-
-  /// The name of the first state member outside the range the constructor
-  /// and setters keep it in (as visit_state names it), or nullptr: for a
-  /// state written through visit_state (a loaded file), so that a value no
-  /// constructor would accept is refused like a bad parameter.
+  /// The first state member that breaks a rule tying it to others (as the
+  /// controller's visit_state names it), or nullptr. Each member's own range
+  /// is its visit_state rule, which a loaded file is checked against first;
+  /// hurdle::state_rule_break checks both.
   const char* invalid_state() const noexcept {
-    // The ranges the parameters and setters keep them in; an amplitude in
-    // effect filters towards base + boost + modulation, at most 4 kMaxAngle.
-    const auto within = [](Scalar v, Scalar lo, Scalar hi) { return v >= lo && v <= hi; };
-    constexpr Scalar a = kMaxAngle;
-    for (Index i = 0; i < kLegCount; ++i) {
-      if (!(std::abs(x_(i)) <= kMaxLoadedRadius)) return "cpg.x (|x| <= 10)";
-      if (!(std::abs(z_(i)) <= kMaxLoadedRadius)) return "cpg.z (|z| <= 10)";
-      if (!within(hip_amp_(i), 0, 4 * a)) return "cpg.hip_amplitude (in [0, 400] rad)";
-      if (!within(knee_amp_(i), 0, 4 * a)) return "cpg.knee_amplitude (in [0, 400] rad)";
-      if (!within(hip_base_(i), 0, a)) return "cpg.hip_base (in [0, 100] rad)";
-      if (!within(knee_base_(i), 0, a)) return "cpg.knee_base (in [0, 100] rad)";
-      if (!within(hip_off_(i), -a, a)) return "cpg.hip_offset (in [-100, 100] rad)";
-      if (!within(knee_off_(i), -a, a)) return "cpg.knee_offset (in [-100, 100] rad)";
-      if (!within(hip_offset_target_(i), -a, a)) return "cpg.hip_offset_target (in [-100, 100] rad)";
-      if (!within(knee_offset_target_(i), -a, a)) return "cpg.knee_offset_target (in [-100, 100] rad)";
-      if (!within(hip_boost_(i), -2 * a, 2 * a)) return "cpg.hip_boost (in [-200, 200] rad)";
-      if (!within(knee_boost_(i), -2 * a, 2 * a)) return "cpg.knee_boost (in [-200, 200] rad)";
-    }
-    if (!within(modulation_, -a, a)) return "cpg.modulation (in [-100, 100] rad)";
     Scalar st = 0;
     Scalar sw = 0;
-    const auto period_ok = [&](Scalar t) { return t > 0 && std::isfinite(t) && p_.max_substep <= t / 20; };
-    if (!period_ok(period_)) return "cpg.period (> 0 s, >= 20 max_substep)";
-    if (!period_ok(period_target_)) return "cpg.period_target (> 0 s, >= 20 max_substep)";
-    if (!(duty_ > 0 && duty_ < 1) || !network_.rates(duty_, period_, st, sw)) return "cpg.duty_factor (in (0, 1), rates > 0)";
-    if (!gait_target_.valid() || !network_.rates(gait_target_.duty_factor, period_target_, st, sw))
-      return "cpg.duty_factor_target (in (0, 1), rates > 0)";
-    if (!(phase_relation_ >= 0 && phase_relation_ < 1)) return "cpg.phase_relation (in [0, 1))";
-    if (!(time_ >= 0) || !std::isfinite(time_)) return "cpg.time (>= 0, finite)";
+    if (!(p_.max_substep <= period_ / 20)) return "cpg.period (>= 20 max_substep)";
+    if (!(p_.max_substep <= period_target_ / 20)) return "cpg.period_target (>= 20 max_substep)";
+    if (!network_.rates(duty_, period_, st, sw)) return "cpg.duty_factor (rates > 0 at the period)";
+    if (!network_.rates(gait_target_.duty_factor, period_target_, st, sw))
+      return "cpg.duty_factor_target (rates > 0 at the target period)";
     return nullptr;
   }
 
@@ -404,28 +391,28 @@ class HopfCpg {
 
   template <class Self, class V>
   static void visit_impl(Self& self, V& v) {
-    v("x", self.x_);
-    v("z", self.z_);
+    v("x", self.x_, kLoadedRadiusRange);
+    v("z", self.z_, kLoadedRadiusRange);
     v("time", self.time_, StateRule::non_negative);
-    v("period", self.period_, StateRule::positive);
-    v("duty_factor", self.duty_, StateRule::unit);
-    v("phase_relation", self.phase_relation_, StateRule::unit);
-    v("hip_amplitude", self.hip_amp_, StateRule::non_negative);
-    v("knee_amplitude", self.knee_amp_, StateRule::non_negative);
-    v("hip_offset", self.hip_off_);
-    v("knee_offset", self.knee_off_);
+    v("period", self.period_, kPeriodRange);
+    v("duty_factor", self.duty_, Gait::kDutyFactorRange);
+    v("phase_relation", self.phase_relation_, Gait::kPhaseRelationRange);
+    v("hip_amplitude", self.hip_amp_, kAmplitudeInEffectRange);
+    v("knee_amplitude", self.knee_amp_, kAmplitudeInEffectRange);
+    v("hip_offset", self.hip_off_, kSignedAngleRange);
+    v("knee_offset", self.knee_off_, kSignedAngleRange);
     // Targets and inputs, so that a saved and reloaded CPG continues exactly
     // as the original would (hurdle/io); the coupling is derived from phi.
-    v("period_target", self.period_target_, StateRule::positive);
-    v("duty_factor_target", self.gait_target_.duty_factor, StateRule::unit);
-    v("phase_relation_target", self.gait_target_.phase_relation, StateRule::unit);
-    v("hip_base", self.hip_base_, StateRule::non_negative);
-    v("knee_base", self.knee_base_, StateRule::non_negative);
-    v("hip_offset_target", self.hip_offset_target_);
-    v("knee_offset_target", self.knee_offset_target_);
-    v("modulation", self.modulation_);
-    v("hip_boost", self.hip_boost_);
-    v("knee_boost", self.knee_boost_);
+    v("period_target", self.period_target_, kPeriodRange);
+    v("duty_factor_target", self.gait_target_.duty_factor, Gait::kDutyFactorRange);
+    v("phase_relation_target", self.gait_target_.phase_relation, Gait::kPhaseRelationRange);
+    v("hip_base", self.hip_base_, kAmplitudeRange);
+    v("knee_base", self.knee_base_, kAmplitudeRange);
+    v("hip_offset_target", self.hip_offset_target_, kSignedAngleRange);
+    v("knee_offset_target", self.knee_offset_target_, kSignedAngleRange);
+    v("modulation", self.modulation_, kSignedAngleRange);
+    v("hip_boost", self.hip_boost_, kBoostRange);
+    v("knee_boost", self.knee_boost_, kBoostRange);
   }
 
   /// f(u): 0 for u <= 0, u²/(2w) up to w, then u − w/2, scaled so f(1) = 1.

@@ -8,6 +8,7 @@
 
 #include "hurdle/cpg/concept.hpp"
 #include "hurdle/params.hpp"
+#include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -162,13 +163,12 @@ class StepOverReflex {
     return armed;
   }
 
-  /// The name of the first state member outside its range (a loaded file), or nullptr.
+  /// The first state member outside what its type or the parameters allow
+  /// (a loaded file), or nullptr; each member's own range is its
+  /// visit_state rule, checked first.
   const char* invalid_state() const noexcept {
     if (state_ != State::kIdle && state_ != State::kArmed && state_ != State::kActive)
       return "reflex.state (idle, armed or active)";
-    if (!(cooldown_left_ >= 0) || !std::isfinite(cooldown_left_)) return "reflex.cooldown_left (>= 0 s, finite)";
-    if (!(hold_left_ >= 0) || !std::isfinite(hold_left_)) return "reflex.hold_left (>= 0 s, finite)";
-    if (fired_ < 0) return "reflex.fired (>= 0)";
     if (!(arming_shift_ <= 0 && arming_shift_ >= -p_.arming_hysteresis))
       return "reflex.arming_shift (in [-arming_hysteresis, 0])";
     return nullptr;

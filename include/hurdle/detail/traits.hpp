@@ -6,6 +6,7 @@
 #include <string>
 #include <type_traits>
 
+#include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle::detail {

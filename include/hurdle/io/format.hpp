@@ -13,6 +13,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
@@ -302,9 +303,9 @@ class StateReader {
           fail(StateStatus::invalid_value, std::string("member \"") + name + "\" holds a non-finite value");
           return false;
         }
-        if (const char* bound = outside(rule, d)) {
-          fail(StateStatus::invalid_value, std::string("member \"") + name + "\" holds " + std::to_string(d) +
-                                               ", not " + bound);
+        if (!rule.admits(d, phases_)) {
+          fail(StateStatus::invalid_value,
+               std::string("member \"") + name + "\" holds " + std::to_string(d) + ", not " + rule.text());
           return false;
         }
         v = static_cast<T>(d);
@@ -314,37 +315,15 @@ class StateReader {
         v = static_cast<T>(static_cast<std::underlying_type_t<T>>(static_cast<long long>(bits)));
       } else {
         const auto value = static_cast<long long>(bits);
-        const bool ok = rule == StateRule::phase_or_none ? value >= -1 && value < static_cast<long long>(phases_)
-                                                         : outside(rule, static_cast<double>(value)) == nullptr;
-        if (!ok) {
-          fail(StateStatus::invalid_value,
-               std::string("member \"") + name + "\" holds " + std::to_string(value) + ", not " +
-                   (rule == StateRule::phase_or_none ? "a phase in [-1, n_p)" : outside(rule, static_cast<double>(value))));
+        if (!rule.admits(static_cast<double>(value), phases_)) {
+          fail(StateStatus::invalid_value, std::string("member \"") + name + "\" holds " + std::to_string(value) +
+                                               ", not " + rule.text());
           return false;
         }
         v = static_cast<T>(value);
       }
     }
     return true;
-  }
-
-  /// What v misses of the rule, or nullptr.
-  static const char* outside(StateRule rule, double v) noexcept {
-    switch (rule) {
-      case StateRule::non_negative:
-        return v >= 0 ? nullptr : ">= 0";
-      case StateRule::positive:
-        return v > 0 ? nullptr : "> 0";
-      case StateRule::unit:
-        return v >= 0 && v <= 1 ? nullptr : "in [0, 1]";
-      case StateRule::count:
-        return v >= 0 && v <= 9007199254740992.0 && v == std::floor(v) ? nullptr : "a whole number in [0, 2^53]";
-      case StateRule::phase_or_none:
-        return "an integer phase";
-      case StateRule::finite:
-        break;
-    }
-    return nullptr;
   }
 
   const unsigned char* p_;

@@ -11,6 +11,7 @@
 #include "hurdle/detail/finite.hpp"
 #include "hurdle/learn/concept.hpp"
 #include "hurdle/params.hpp"
+#include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {

@@ -10,6 +10,7 @@
 #include "hurdle/detail/finite.hpp"
 #include "hurdle/novelty/concept.hpp"
 #include "hurdle/novelty/gain_params.hpp"
+#include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {

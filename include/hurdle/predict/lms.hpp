@@ -11,6 +11,7 @@
 #include "hurdle/predict/detail/affine_grid.hpp"
 #include "hurdle/params.hpp"
 #include "hurdle/predict/concept.hpp"
+#include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {

@@ -10,6 +10,7 @@
 #include "hurdle/detail/finite.hpp"
 #include "hurdle/params.hpp"
 #include "hurdle/predict/rate_concept.hpp"
+#include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {

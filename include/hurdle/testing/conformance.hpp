@@ -20,6 +20,7 @@
 #include "hurdle/params.hpp"
 #include "hurdle/predict/concept.hpp"
 #include "hurdle/predict/rate_concept.hpp"
+#include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle::testing {
