@@ -25,6 +25,15 @@
 #define HURDLE_FLATTEN
 #endif
 
+/// A refusal branch: the caller's misuse, never the loop's path. Kept out
+/// of line so that the checks cost a compare each, not the layout of the
+/// update (bench/README.md).
+#if defined(__GNUC__) || defined(__clang__)
+#define HURDLE_REFUSE_IF(cond) if (__builtin_expect(!!(cond), 0))
+#else
+#define HURDLE_REFUSE_IF(cond) if (cond)
+#endif
+
 /// 1 when C++20 concepts are available: every policy trait is then also
 /// exported as a `concept` of the same meaning.
 #if defined(__cpp_concepts) && __cpp_concepts >= 201907L && __cplusplus >= 202002L

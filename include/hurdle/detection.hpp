@@ -142,8 +142,8 @@ class DetectionStage {
   /// The prediction comes before observe(): h uses the weights only, and
   /// a non-finite error is then refused before any layer has changed.
   [[nodiscard]] HURDLE_FLATTEN DetectionStatus update(Index j, ConstVectorView u, ConstVectorView y) noexcept {
-    if (!detail::valid_phase(shape_, j)) return DetectionStatus::bad_phase;
-    if (u.size() != shape_.inputs() || y.size() != shape_.sensors) return DetectionStatus::bad_size;
+    HURDLE_REFUSE_IF(!detail::valid_phase(shape_, j)) return DetectionStatus::bad_phase;
+    HURDLE_REFUSE_IF(u.size() != shape_.inputs() || y.size() != shape_.sensors) return DetectionStatus::bad_size;
     // Two vectorised reductions; a NaN propagates and fails the compare.
     if (!detail::all_finite(u) || !(y.template minCoeff<Eigen::PropagateNaN>() >= params_.range_min) ||
         !(y.template maxCoeff<Eigen::PropagateNaN>() <= params_.range_max))

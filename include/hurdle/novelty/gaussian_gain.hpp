@@ -72,8 +72,8 @@ class GaussianGain {
   /// bad_phase / bad_size (d or beta not of size n_s), changing nothing. A
   /// non-finite error is the largest surprise, F = -1/2.
   [[nodiscard]] Status update(Index j, ConstVectorView d, ConstVectorView beta) noexcept {
-    if (!detail::valid_phase(shape_, j)) return Status::bad_phase;
-    if (d.size() != shape_.sensors || beta.size() != shape_.sensors) return Status::bad_size;
+    HURDLE_REFUSE_IF(!detail::valid_phase(shape_, j)) return Status::bad_phase;
+    HURDLE_REFUSE_IF(d.size() != shape_.sensors || beta.size() != shape_.sensors) return Status::bad_size;
     auto g = gains_.segment(j * shape_.sensors, shape_.sensors).array();
     // Eq. 3.22 with the F of Eq. 3.23. Where g = gf_max and F > 0 the clamp
     // gives gf_max for any F, so e^x is not taken there: that is most cells

@@ -92,7 +92,7 @@ class Lms {
   /// h = W_j^T u, the expectations of phase j's n_s cells (Eq. 3.3).
   [[nodiscard]] Status predict(Index j, ConstVectorView u, VectorView h) const noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
-    if (h.size() != shape_.sensors) return Status::bad_size;
+    HURDLE_REFUSE_IF(h.size() != shape_.sensors) return Status::bad_size;
     detail::affine_predict(weights_, shape_.sensors, j, u, h);
     return Status::ok;
   }
@@ -108,7 +108,7 @@ class Lms {
   /// Returns non_finite, changing nothing, if a term u_k mu_i d_i would not be finite.
   [[nodiscard]] Status learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
-    if (d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
+    HURDLE_REFUSE_IF(d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
     const Scalar q = u.squaredNorm();
     const Scalar cap = detail::kMaxStepFraction / q;  // u(0) = 1, so ||u|| >= 1
     const Scalar largest = detail::capped_rate_times_error(mu, d, cap, step_);

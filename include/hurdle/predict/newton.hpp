@@ -106,7 +106,7 @@ class Newton {
 
   [[nodiscard]] Status predict(Index j, ConstVectorView u, VectorView h) const noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
-    if (h.size() != shape_.sensors) return Status::bad_size;
+    HURDLE_REFUSE_IF(h.size() != shape_.sensors) return Status::bad_size;
     detail::affine_predict(weights_, shape_.sensors, j, u, h);
     return Status::ok;
   }
@@ -120,7 +120,7 @@ class Newton {
   /// changed, if a term of the step would not be finite.
   [[nodiscard]] Status learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
-    if (d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
+    HURDLE_REFUSE_IF(d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
     if (observed_phase_ != j) return Status::bad_order;
     const Index n = shape_.inputs();
     if (j != gain_phase_ || gain_input_ != u) {

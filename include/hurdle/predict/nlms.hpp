@@ -53,7 +53,7 @@ class Nlms {
 
   [[nodiscard]] Status predict(Index j, ConstVectorView u, VectorView h) const noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
-    if (h.size() != shape_.sensors) return Status::bad_size;
+    HURDLE_REFUSE_IF(h.size() != shape_.sensors) return Status::bad_size;
     detail::affine_predict(weights_, shape_.sensors, j, u, h);
     return Status::ok;
   }
@@ -61,7 +61,7 @@ class Nlms {
   /// Returns non_finite, changing nothing, if a term of the step would not be finite.
   [[nodiscard]] Status learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
-    if (d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
+    HURDLE_REFUSE_IF(d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
     const Scalar q = u.squaredNorm();
     const Scalar denom = params_.epsilon + q;
     // mu capped (a ConstantRate scale can push it past step): the fraction

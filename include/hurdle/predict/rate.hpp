@@ -125,9 +125,9 @@ class ConfidenceRate {
   /// bad_phase / bad_size, or bad_value for an eta not finite and >= 0,
   /// changing nothing. A non-finite error counts as the largest, e = 1.
   [[nodiscard]] Status update(Index j, ConstVectorView d, Scalar eta, VectorView mu) noexcept {
-    if (!detail::valid_phase(shape_, j)) return Status::bad_phase;
-    if (d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
-    if (!(eta >= 0 && eta <= std::numeric_limits<Scalar>::max())) return Status::bad_value;
+    HURDLE_REFUSE_IF(!detail::valid_phase(shape_, j)) return Status::bad_phase;
+    HURDLE_REFUSE_IF(d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
+    HURDLE_REFUSE_IF(!(eta >= 0 && eta <= std::numeric_limits<Scalar>::max())) return Status::bad_value;
     const Index ns = shape_.sensors;
     const Index first = j * ns;
     const auto n = static_cast<Index>(iterations_(j));

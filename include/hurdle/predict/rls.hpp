@@ -71,7 +71,7 @@ class Rls {
 
   [[nodiscard]] Status predict(Index j, ConstVectorView u, VectorView h) const noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
-    if (h.size() != shape_.sensors) return Status::bad_size;
+    HURDLE_REFUSE_IF(h.size() != shape_.sensors) return Status::bad_size;
     detail::affine_predict(weights_, shape_.sensors, j, u, h);
     return Status::ok;
   }
@@ -80,7 +80,7 @@ class Rls {
   /// update of P_j or W_j would not be finite.
   [[nodiscard]] Status learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
-    if (d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
+    HURDLE_REFUSE_IF(d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
     const Scalar dmax = detail::max_abs_or_inf(d);
     if (!(dmax <= std::numeric_limits<Scalar>::max()) || !detail::all_finite(mu)) return Status::bad_value;
     const Index n = shape_.inputs();

@@ -15,8 +15,9 @@ namespace hurdle::detail {
 /// Status of a per-phase call's phase index and input size against the shape:
 /// bad_phase, bad_size or ok. Integer compares only, so every call makes it.
 constexpr Status check_phase_input(const GridShape& shape, Index j, Index input_size) noexcept {
-  if (!valid_phase(shape, j)) return Status::bad_phase;
-  return input_size == shape.inputs() ? Status::ok : Status::bad_size;
+  HURDLE_REFUSE_IF(!valid_phase(shape, j)) return Status::bad_phase;
+  HURDLE_REFUSE_IF(input_size != shape.inputs()) return Status::bad_size;
+  return Status::ok;
 }
 
 /// True if every a_k b_i is finite, given the largest magnitudes of a and
