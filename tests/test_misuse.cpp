@@ -496,6 +496,50 @@ TEST_CASE("a CPG state member that holds a parameter is checked against that par
   CHECK(after("period", 0.01) == "cpg.period (>= 20 max_substep)");
 }
 
+TEST_CASE("a gait whose faster half-cycle the sub-step cannot resolve is refused - every accepted one stays finite",
+          "[misuse][cpg]") {
+  // Found by fuzzing: duty factor 0.012 at T = 0.2 s was accepted (both rates
+  // positive) and the CPG went NaN within a second. Its stance lasts
+  // 0.0024 s, under 3 sub-steps of 1 ms: explicit RK4 cannot follow it.
+  HopfCpg::Params p;
+  p.period = 0.2;
+  p.gait = Gait{0.01, 0.75};
+  CHECK_THROWS_AS(HopfCpg(p), ConfigError);
+  p.gait = Gait::walk();
+  HopfCpg cpg(p);
+  CHECK(cpg.set_gait(Gait{0.01, 0.75}) == Status::bad_value);
+  CHECK(cpg.set_gait(Gait{0.99, 0.75}) == Status::bad_value);
+  // Duty factor 0.05 at 0.2 s: the time-exact stance rate, by hand from
+  // beta T = pi a + c (pi - eps), (1 - beta) T = pi a + c eps, eps ~ 2 ln 2 / b
+  // = 0.0277: c = -0.0583, a = 0.0610, 1 / (a + c) ~ 376 rad/s, 0.38 rad per
+  // 1 ms sub-step: accepted.
+  p.gait = Gait{0.05, 0.75};
+  CHECK_NOTHROW(HopfCpg(p));
+  // Whatever a grid of duty factors and periods the CPG accepts, 10 s of it stay finite.
+  int accepted = 0;
+  for (Scalar period : {0.02, 0.05, 0.2, 1.0}) {
+    for (Scalar duty : {0.01, 0.02, 0.05, 0.1, 0.5, 0.9, 0.95, 0.98, 0.99}) {
+      HopfCpg::Params q;
+      q.period = period;
+      q.gait = Gait{duty, 0.75};
+      bool constructed = true;
+      try {
+        HopfCpg c(q);
+        Vector targets(8);
+        for (int t = 0; t < 20; ++t) {
+          REQUIRE(ok(c.step(0.5)));
+          REQUIRE(ok(c.joint_targets(targets)));
+          REQUIRE(targets.allFinite());
+        }
+      } catch (const ConfigError&) {
+        constructed = false;
+      }
+      accepted += constructed ? 1 : 0;
+    }
+  }
+  CHECK(accepted >= 12);  // the walk-like middle of the grid is accepted at every period
+}
+
 TEST_CASE("the reflex refuses a bad dt and changes nothing", "[misuse][cpg][reflex]") {
   StepOverReflex r(StepOverReflex::Params{});
   REQUIRE(r.arm_from_detection());

@@ -177,10 +177,9 @@ class HopfCpg {
     for (Index i = 0; i < kLegCount; ++i) {
       detail::require(p_.hip_sign(i) == 1 || p_.hip_sign(i) == -1, where, "hip_sign[i]", "+1 or -1", p_.hip_sign(i));
     }
-    Scalar st = 0;
-    Scalar sw = 0;
-    detail::require(network_.rates(p_.gait.duty_factor, p_.period, st, sw), where, "gait.duty_factor",
-                    "far enough from 0 and 1 that both time-exact rates are positive for logistic_slope",
+    detail::require(resolvable(p_.gait.duty_factor, p_.period), where, "gait.duty_factor",
+                    "far enough from 0 and 1 that both rates are positive and max_substep resolves the faster "
+                    "(<= 1 rad per sub-step)",
                     p_.gait.duty_factor);
     reset();
   }
@@ -309,9 +308,7 @@ class HopfCpg {
   /// Switches gait at run time; β_d and φ move to it with τ_g. bad_value
   /// (and no change) if the gait is invalid.
   [[nodiscard]] Status set_gait(const Gait& gait) noexcept {
-    Scalar st = 0;
-    Scalar sw = 0;
-    if (!gait.valid() || !network_.rates(gait.duty_factor, period_target_, st, sw)) return Status::bad_value;
+    if (!gait.valid() || !resolvable(gait.duty_factor, period_target_)) return Status::bad_value;
     gait_target_ = gait;
     return Status::ok;
   }
@@ -320,12 +317,10 @@ class HopfCpg {
   /// bad_value (and no change) if invalid, if it would make max_substep
   /// exceed T/20, or if the target gait's rates would not be positive at T
   /// (a duty factor at the edge set_gait allows, where rounding decides the
-  /// sign).
+  /// sign) or too fast for the sub-step (resolvable()).
   [[nodiscard]] Status set_period(Scalar period) noexcept {
-    Scalar st = 0;
-    Scalar sw = 0;
     if (!(period > 0) || !std::isfinite(period) || p_.max_substep > period / 20 ||
-        !network_.rates(gait_target_.duty_factor, period, st, sw))
+        !resolvable(gait_target_.duty_factor, period))
       return Status::bad_value;
     period_target_ = period;
     return Status::ok;
@@ -336,14 +331,29 @@ class HopfCpg {
   /// is its visit_state rule, which a loaded file is checked against first;
   /// hurdle::state_rule_break checks both.
   const char* invalid_state() const noexcept {
-    Scalar st = 0;
-    Scalar sw = 0;
     if (!(p_.max_substep <= period_ / 20)) return "cpg.period (>= 20 max_substep)";
     if (!(p_.max_substep <= period_target_ / 20)) return "cpg.period_target (>= 20 max_substep)";
-    if (!network_.rates(duty_, period_, st, sw)) return "cpg.duty_factor (rates > 0 at the period)";
-    if (!network_.rates(gait_target_.duty_factor, period_target_, st, sw))
-      return "cpg.duty_factor_target (rates > 0 at the target period)";
+    if (!resolvable(duty_, period_)) return "cpg.duty_factor (rates > 0, resolved by the sub-step, at the period)";
+    if (!resolvable(gait_target_.duty_factor, period_target_))
+      return "cpg.duty_factor_target (rates > 0, resolved by the sub-step, at the target period)";
     return nullptr;
+  }
+
+  /// Largest angle (rad) an oscillator may turn in one RK4 sub-step. RK4
+  /// keeps a rotation bounded up to 2 sqrt 2 ~ 2.83 rad per step; stepping
+  /// 10 s of every (duty factor, period) on a grid from 0.01 to 0.99 and
+  /// 0.02 to 2 s stayed finite up to 2.9 rad and went NaN from 3.7. 1 rad
+  /// leaves a margin of 2.8 and still resolves the faster half-cycle in
+  /// >= pi sub-steps; the walk at T = 20 max_substep turns 0.64 rad.
+  static constexpr Scalar kMaxTurnPerSubstep = 1.0;
+
+  /// True if duty factor and period give finite positive rates whose
+  /// fastest speed the sub-step resolves (kMaxTurnPerSubstep).
+  bool resolvable(Scalar duty, Scalar period) const noexcept {
+    Scalar st = 0;
+    Scalar sw = 0;
+    return network_.rates(duty, period, st, sw) &&
+           network_.fastest_speed(st, sw) * p_.max_substep <= kMaxTurnPerSubstep;
   }
 
   /// Calls v(name, member) for the oscillator state and every filtered parameter.

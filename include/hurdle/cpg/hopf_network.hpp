@@ -198,6 +198,12 @@ class HopfNetwork {
     return st > 0 && sw > 0 && st <= kLargest && sw <= kLargest;
   }
 
+  /// The fastest angular speed (rad/s) the derivative blends to with the
+  /// rates of rates(): max(ω_st, ω_sw), or 1 / min of the seconds per radian.
+  Scalar fastest_speed(Scalar st, Scalar sw) const noexcept {
+    return o_.frequency_switch == FrequencySwitch::kArithmetic ? std::max(st, sw) : 1 / std::min(st, sw);
+  }
+
   static constexpr Scalar kPi = 3.14159265358979323846;
 
   static Scalar wrap01(Scalar u) noexcept {
