@@ -82,14 +82,6 @@ struct TickInput {
 /// the constructor; tick() is noexcept and never allocates.
 namespace detail {
 template <class T, class = void>
-struct has_invalid_state : std::false_type {};
-template <class T>
-struct has_invalid_state<T, std::void_t<decltype(std::declval<const T&>().invalid_state())>> : std::true_type {};
-}  // namespace detail
-template <class T>
-inline constexpr bool has_invalid_state_v = detail::has_invalid_state<T>::value;
-namespace detail {
-template <class T, class = void>
 struct has_forget : std::false_type {};
 template <class T>
 struct has_forget<T, std::void_t<decltype(std::declval<T&>().forget())>>

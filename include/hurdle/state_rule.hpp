@@ -104,11 +104,16 @@ class FirstRuleBreak {
 };
 
 template <class T, class = void>
-struct has_invalid_state_check : std::false_type {};
+struct has_invalid_state : std::false_type {};
 template <class T>
-struct has_invalid_state_check<T, std::void_t<decltype(std::declval<const T&>().invalid_state())>> : std::true_type {};
+struct has_invalid_state<T, std::void_t<decltype(std::declval<const T&>().invalid_state())>> : std::true_type {};
 
 }  // namespace detail
+
+/// True if T has invalid_state(): the rules that tie its state members
+/// together, checked after a load (nullptr, or the member it names).
+template <class T>
+inline constexpr bool has_invalid_state_v = detail::has_invalid_state<T>::value;
 
 /// The first of a component's state members that a state file could not
 /// hold — a value its StateRule refuses, or what the component's own
@@ -119,7 +124,7 @@ std::string state_rule_break(const Component& component, Index phases = 0) {
   detail::FirstRuleBreak check(phases);
   component.visit_state(check);
   if (!check.found().empty()) return check.found();
-  if constexpr (detail::has_invalid_state_check<Component>::value) {
+  if constexpr (has_invalid_state_v<Component>) {
     if (const char* bad = component.invalid_state()) return bad;
   }
   return {};

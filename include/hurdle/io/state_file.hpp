@@ -24,18 +24,10 @@
 
 #include "hurdle/io/fingerprint.hpp"
 #include "hurdle/io/format.hpp"
+#include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
 
 namespace hurdle {
-
-namespace io {
-
-template <class T, class = void>
-struct has_invalid_state : std::false_type {};
-template <class T>
-struct has_invalid_state<T, std::void_t<decltype(std::declval<const T&>().invalid_state())>> : std::true_type {};
-
-}  // namespace io
 
 /// The state file of a controller, as bytes (see io::kStateMagic for the
 /// layout). Deterministic: equal states give equal bytes.
@@ -170,7 +162,7 @@ StateResult load_state_bytes(Ctl& controller, const std::string& bytes) {
   }
   // A checksum proves the bytes are the writer's, not that the values are
   // ones a constructor would accept (a re-sealed file with duty factor 0).
-  if constexpr (io::has_invalid_state<Ctl>::value) {
+  if constexpr (has_invalid_state_v<Ctl>) {
     if (const char* bad = scratch.invalid_state()) {
       return {StateStatus::invalid_value, std::string("load_state: ") + bad + " out of range"};
     }
