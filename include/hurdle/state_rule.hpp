@@ -97,7 +97,8 @@ class FirstRuleBreak {
 
  private:
   void check(const char* name, double v, StateRule rule) {
-    if (found_.empty() && !(std::isfinite(v) && rule.admits(v, phases_))) found_ = std::string(name) + " (" + rule.text() + ")";
+    if (found_.empty() && !(std::isfinite(v) && rule.admits(v, phases_)))
+      found_ = std::string(name) + " (" + rule.text() + ")";
   }
   Index phases_;
   std::string found_;

@@ -92,7 +92,8 @@ class Rls {
     // Forgetting update and regulariser in one pass; gain_ = P_old u. The
     // gain times max|d| is checked with it, so a refusal changes nothing.
     const Scalar room = bound_.room(weights_, shape_.sensors, j);
-    const Scalar denom = detail::forget_add_regularise(p, u, lambda, k, rho, gain_, column_, inverse_bounds_(j), dmax, room).first;
+    const Scalar denom =
+        detail::forget_add_regularise(p, u, lambda, k, rho, gain_, column_, inverse_bounds_(j), dmax, room).first;
     if (!(denom > 0)) return Status::non_finite;
     forgetting_(j) = lambda;
     gain_ /= denom;  // k = P_old u / (lambda + u^T P_old u), the P_new u of the update before the regulariser
