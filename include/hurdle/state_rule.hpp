@@ -3,6 +3,8 @@
 /// What a state member's values must satisfy, and a check of a whole component's state against it.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <cmath>
 #include <string>
 #include <type_traits>
@@ -74,6 +76,12 @@ inline constexpr StateRule StateRule::phase_or_none{StateRule::Kind::phase_or_no
 
 namespace detail {
 
+/// True for an Eigen matrix or vector: a state member visited value by value.
+template <class T, class = void>
+struct is_eigen_dense : std::false_type {};
+template <class T>
+struct is_eigen_dense<T, std::enable_if_t<std::is_base_of_v<Eigen::DenseBase<T>, T>>> : std::true_type {};
+
 /// A state visitor that keeps the first member holding a value its rule
 /// refuses (non-finite reals included): what a loaded file would be refused for.
 class FirstRuleBreak {
@@ -84,7 +92,7 @@ class FirstRuleBreak {
   void operator()(const char* name, const T& member, StateRule rule = StateRule::finite) {
     if (!found_.empty()) return;
     using Plain = std::remove_cv_t<T>;
-    if constexpr (std::is_base_of_v<Eigen::DenseBase<Plain>, Plain>) {
+    if constexpr (is_eigen_dense<Plain>::value) {
       for (Index c = 0; c < member.cols(); ++c)
         for (Index r = 0; r < member.rows(); ++r) check(name, static_cast<double>(member(r, c)), rule);
     } else if constexpr (std::is_arithmetic_v<Plain> && !std::is_same_v<Plain, bool>) {

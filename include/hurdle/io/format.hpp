@@ -102,10 +102,7 @@ inline std::uint32_t crc32(const unsigned char* data, std::size_t size, std::uin
   return ~crc;
 }
 
-template <class T, class = void>
-struct is_eigen_dense : std::false_type {};
-template <class T>
-struct is_eigen_dense<T, std::enable_if_t<std::is_base_of_v<Eigen::DenseBase<T>, T>>> : std::true_type {};
+using hurdle::detail::is_eigen_dense;  // state_rule.hpp: a visited member that is an Eigen matrix or vector
 
 /// Element type and how one element is stored.
 template <class T>
