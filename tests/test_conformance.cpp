@@ -37,6 +37,17 @@ TEMPLATE_TEST_CASE("every Predictor conforms: bounds, refusals, no allocation, s
   }
 }
 
+// DetectionStage takes the prechecked path for the library's models (a
+// signature slip would silently fall back to the checked calls) and the
+// checked one for the fakes, which have no prechecked calls.
+static_assert(predictor_has_prechecked_calls_v<Lms> && predictor_has_prechecked_calls_v<Nlms> &&
+              predictor_has_prechecked_calls_v<Newton> && predictor_has_prechecked_calls_v<Rls> &&
+              !predictor_has_prechecked_calls_v<hurdle_test::FakePredictor>);
+static_assert(rate_has_prechecked_update_v<ConstantRate> && rate_has_prechecked_update_v<ConfidenceRate> &&
+              !rate_has_prechecked_update_v<hurdle_test::FakeRate>);
+static_assert(gain_has_prechecked_update_v<GaussianGain> && gain_has_prechecked_update_v<ConfidenceGain> &&
+              !gain_has_prechecked_update_v<hurdle_test::FakeGain>);
+
 TEMPLATE_TEST_CASE("every RateSchedule conforms", "[conformance][predict]", ConstantRate, ConfidenceRate,
                    hurdle_test::FakeRate) {
   for (const GridShape& shape : kShapes) expect_none(testing::check_rate_schedule<TestType>(shape, {}, kAllocations));
@@ -76,4 +87,29 @@ TEST_CASE("the suite finds what it checks: a described bound left unchecked", "[
   bool names_rate = false;
   for (const std::string& line : problems) names_rate = names_rate || line.find("rate = ") == 0;
   CHECK(names_rate);
+}
+
+namespace {
+/// A predictor whose prechecked predict expects something else than its checked one.
+struct Divergent : hurdle_test::FakePredictor {
+  static constexpr const char* name = "Divergent";
+  using FakePredictor::FakePredictor;
+  [[nodiscard]] Status observe_prechecked(Index j, ConstVectorView u) noexcept { return observe(j, u); }
+  [[nodiscard]] Status predict_prechecked(Index, ConstVectorView, VectorView h) const noexcept {
+    h.setConstant(0.25);
+    return Status::ok;
+  }
+  [[nodiscard]] Status learn_prechecked(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
+    return learn(j, u, d, mu);
+  }
+};
+static_assert(predictor_has_prechecked_calls_v<Divergent>);
+}  // namespace
+
+TEST_CASE("the suite finds what it checks: prechecked calls that differ from the checked ones", "[conformance]") {
+  CHECK(testing::check_predictor<hurdle_test::FakePredictor>(GridShape{2, 2, 1}).empty());
+  const testing::Problems problems = testing::check_predictor<Divergent>(GridShape{2, 2, 1});
+  bool names_it = false;
+  for (const std::string& line : problems) names_it = names_it || line.find("prechecked calls differ") != std::string::npos;
+  CHECK(names_it);
 }

@@ -151,14 +151,12 @@ class DetectionStage {
     const Index ns = shape_.sensors;
     const Index first = j * ns;
 
-    using detail::status_of;
-    if (status_of([&] { return predictor_.predict(j, u, h_); }) != Status::ok) return DetectionStatus::refused;
+    if (predict_phase(j, u) != Status::ok) return DetectionStatus::refused;
     d_ = y - h_;  // Eq. 3.2
     if (!detail::all_finite(d_)) return DetectionStatus::refused;
-    if (status_of([&] { return predictor_.observe(j, u); }) != Status::ok) return DetectionStatus::refused;
-    const Scalar eta = predictor_.max_rate(j);
-    if (status_of([&] { return rate_.update(j, d_, eta, mu_); }) != Status::ok) return DetectionStatus::refused;
-    if (status_of([&] { return predictor_.learn(j, u, d_, mu_); }) != Status::ok) return DetectionStatus::refused;
+    if (observe_phase(j, u) != Status::ok) return DetectionStatus::refused;
+    if (rate_phase(j, predictor_.max_rate(j)) != Status::ok) return DetectionStatus::refused;
+    if (learn_phase(j, u) != Status::ok) return DetectionStatus::refused;
 
     // Plain copies: at 5-10 cells a segment assignment costs more in its
     // alignment prologue than in the copy.
@@ -171,8 +169,7 @@ class DetectionStage {
     // experience of Eq. 3.20 whatever the error, and F = -1/2 would drive
     // every gain to its floor (docs/departures.md). Cannot fail: j, the
     // sizes and d were checked above.
-    if (warm || !gain_needs_confidence_v<Gain>)
-      (void)status_of([&] { return gain_.update(j, d_, rate_.confidence().segment(first, ns)); });
+    if (warm || !gain_needs_confidence_v<Gain>) (void)gain_phase(j, rate_.confidence().segment(first, ns));
     iterations_(j) += 1.0;
     return DetectionStatus::ok;
   }
@@ -210,6 +207,45 @@ class DetectionStage {
 
  private:
   static constexpr Scalar kLargest = std::numeric_limits<Scalar>::max();
+
+  // update() has checked j and u's size, and h_, d_, mu_ are the stage's own
+  // n_s vectors: a layer with the _prechecked calls does not check them
+  // again (it still checks the values).
+  Status predict_phase(Index j, ConstVectorView u) noexcept {
+    using detail::status_of;
+    if constexpr (predictor_has_prechecked_calls_v<Predictor>)
+      return status_of([&] { return predictor_.predict_prechecked(j, u, h_); });
+    else
+      return status_of([&] { return predictor_.predict(j, u, h_); });
+  }
+  Status observe_phase(Index j, ConstVectorView u) noexcept {
+    using detail::status_of;
+    if constexpr (predictor_has_prechecked_calls_v<Predictor>)
+      return status_of([&] { return predictor_.observe_prechecked(j, u); });
+    else
+      return status_of([&] { return predictor_.observe(j, u); });
+  }
+  Status learn_phase(Index j, ConstVectorView u) noexcept {
+    using detail::status_of;
+    if constexpr (predictor_has_prechecked_calls_v<Predictor>)
+      return status_of([&] { return predictor_.learn_prechecked(j, u, d_, mu_); });
+    else
+      return status_of([&] { return predictor_.learn(j, u, d_, mu_); });
+  }
+  Status rate_phase(Index j, Scalar eta) noexcept {
+    using detail::status_of;
+    if constexpr (rate_has_prechecked_update_v<Rate>)
+      return status_of([&] { return rate_.update_prechecked(j, d_, eta, mu_); });
+    else
+      return status_of([&] { return rate_.update(j, d_, eta, mu_); });
+  }
+  Status gain_phase(Index j, ConstVectorView beta) noexcept {
+    using detail::status_of;
+    if constexpr (gain_has_prechecked_update_v<Gain>)
+      return status_of([&] { return gain_.update_prechecked(j, d_, beta); });
+    else
+      return status_of([&] { return gain_.update(j, d_, beta); });
+  }
 
   /// o = g d where |g d| > th (and g d < 0 under Polarity::nearer) once the
   /// phase is warm, else 0 (Eq. 3.21), from the gains before this

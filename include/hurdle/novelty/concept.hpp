@@ -39,6 +39,11 @@ namespace hurdle {
 ///                             rule) for every learned member, its own name
 ///                             only (a composition prefixes it; StateRule: what
 ///                             a loaded value must satisfy)
+///   g.update_prechecked(j, d, beta)  optional (gain_has_prechecked_update_v):
+///                             update() without the index and size checks,
+///                             for a caller that made them against the same
+///                             shape (DetectionStage); out-of-shape arguments
+///                             are undefined behaviour there
 /// The thresholded output (Eq. 3.21) is the detection stage's job: it uses
 /// the gains from before this update.
 /// Models: GaussianGain, ConfidenceGain.
@@ -61,6 +66,15 @@ struct is_gain_rule<
 
 template <class G>
 inline constexpr bool is_gain_rule_v = is_gain_rule<G>::value;
+
+template <class G, class = void>
+struct gain_has_prechecked_update : std::false_type {};
+template <class G>
+struct gain_has_prechecked_update<G, std::void_t<decltype(std::declval<G&>().update_prechecked(
+                                         Index{}, std::declval<ConstVectorView>(), std::declval<ConstVectorView>()))>>
+    : std::true_type {};
+template <class G>
+inline constexpr bool gain_has_prechecked_update_v = gain_has_prechecked_update<G>::value;
 
 /// G::needs_confidence, false when G does not declare it.
 template <class G, class = void>

@@ -46,6 +46,10 @@ class ConfidenceGain {
   [[nodiscard]] Status update(Index j, ConstVectorView d, ConstVectorView beta) noexcept {
     if (!detail::valid_phase(shape_, j)) return Status::bad_phase;
     if (d.size() != shape_.sensors || beta.size() != shape_.sensors) return Status::bad_size;
+    return update_prechecked(j, d, beta);
+  }
+  /// update() for a caller that has checked j and every size against the shape.
+  [[nodiscard]] Status update_prechecked(Index j, ConstVectorView, ConstVectorView beta) noexcept {
     if (!detail::all_finite(beta)) return Status::bad_value;
     auto g = gains_.segment(j * shape_.sensors, shape_.sensors).array();
     g = detail::bounded_gain(g, beta.array() - 0.5, params_.bounds);

@@ -74,6 +74,10 @@ class GaussianGain {
   [[nodiscard]] Status update(Index j, ConstVectorView d, ConstVectorView beta) noexcept {
     HURDLE_REFUSE_IF(!detail::valid_phase(shape_, j)) return Status::bad_phase;
     HURDLE_REFUSE_IF(d.size() != shape_.sensors || beta.size() != shape_.sensors) return Status::bad_size;
+    return update_prechecked(j, d, beta);
+  }
+  /// update() for a caller that has checked j and every size against the shape.
+  [[nodiscard]] Status update_prechecked(Index j, ConstVectorView d, ConstVectorView) noexcept {
     auto g = gains_.segment(j * shape_.sensors, shape_.sensors).array();
     // Eq. 3.22 with the F of Eq. 3.23. Where g = gf_max and F > 0 the clamp
     // gives gf_max for any F, so e^x is not taken there: that is most cells

@@ -48,6 +48,12 @@ namespace hurdle {
 ///                           rule) for every learned member, its own name
 ///                           only (a composition prefixes it; StateRule: what
 ///                           a loaded value must satisfy)
+/// Optional (predictor_has_prechecked_calls_v): p.observe_prechecked(j, u),
+///   cp.predict_prechecked(j, u, h), p.learn_prechecked(j, u, d, mu), the
+///   three calls without the index and size checks, for a caller that made
+///   them against the same shape (DetectionStage then calls these); every
+///   other check and status is the same. Out-of-shape arguments are
+///   undefined behaviour there: the caller vouches, as with std::adopt_lock.
 /// Call order per completed phase: observe, predict, (rate schedule), learn.
 /// Models: Lms, Nlms, Newton, Rls.
 template <class P, class = void>
@@ -75,6 +81,20 @@ struct is_predictor<
 
 template <class P>
 inline constexpr bool is_predictor_v = is_predictor<P>::value;
+
+template <class P, class = void>
+struct predictor_has_prechecked_calls : std::false_type {};
+template <class P>
+struct predictor_has_prechecked_calls<
+    P, std::void_t<decltype(std::declval<P&>().observe_prechecked(Index{}, std::declval<ConstVectorView>())),
+                   decltype(std::declval<const P&>().predict_prechecked(Index{}, std::declval<ConstVectorView>(),
+                                                                        std::declval<VectorView>())),
+                   decltype(std::declval<P&>().learn_prechecked(Index{}, std::declval<ConstVectorView>(),
+                                                                std::declval<ConstVectorView>(),
+                                                                std::declval<ConstVectorView>()))>>
+    : std::true_type {};
+template <class P>
+inline constexpr bool predictor_has_prechecked_calls_v = predictor_has_prechecked_calls<P>::value;
 
 #if HURDLE_HAS_CONCEPTS
 template <class P>

@@ -74,6 +74,10 @@ class Lms {
   /// for a u whose u u^T would overflow the correlation sum.
   [[nodiscard]] Status observe(Index j, ConstVectorView u) noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
+    return observe_prechecked(j, u);
+  }
+  /// observe() for a caller that has checked j and u's size against the shape.
+  [[nodiscard]] Status observe_prechecked(Index j, ConstVectorView u) noexcept {
     if (params_.fixed_rate > 0.0 || calibrated_(j) >= static_cast<Scalar>(params_.calibration_samples))
       return Status::ok;
     // Each entry of the sum is at most calibration_samples * ||u||^2.
@@ -93,6 +97,10 @@ class Lms {
   [[nodiscard]] Status predict(Index j, ConstVectorView u, VectorView h) const noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
     HURDLE_REFUSE_IF(h.size() != shape_.sensors) return Status::bad_size;
+    return predict_prechecked(j, u, h);
+  }
+  /// predict() for a caller that has checked j and every size against the shape.
+  [[nodiscard]] Status predict_prechecked(Index j, ConstVectorView u, VectorView h) const noexcept {
     detail::affine_predict(weights_, shape_.sensors, j, u, h);
     return Status::ok;
   }
@@ -109,6 +117,11 @@ class Lms {
   [[nodiscard]] Status learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
     HURDLE_REFUSE_IF(d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
+    return learn_prechecked(j, u, d, mu);
+  }
+  /// learn() for a caller that has checked j and every size against the shape.
+  [[nodiscard]] Status learn_prechecked(Index j, ConstVectorView u, ConstVectorView d,
+                                       ConstVectorView mu) noexcept {
     const Scalar q = u.squaredNorm();
     const Scalar cap = detail::kMaxStepFraction / q;  // u(0) = 1, so ||u|| >= 1
     const Scalar largest = detail::capped_rate_times_error(mu, d, cap, step_);

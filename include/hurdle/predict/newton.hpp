@@ -87,6 +87,10 @@ class Newton {
   /// (detail::forget_add_regularise).
   [[nodiscard]] Status observe(Index j, ConstVectorView u) noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
+    return observe_prechecked(j, u);
+  }
+  /// observe() for a caller that has checked j and u's size against the shape.
+  [[nodiscard]] Status observe_prechecked(Index j, ConstVectorView u) noexcept {
     const Index n = shape_.inputs();
     auto p = inverse_hessians_.middleCols(j * n, n);
     const auto k = static_cast<Index>(updates_(j)) % n;
@@ -107,6 +111,10 @@ class Newton {
   [[nodiscard]] Status predict(Index j, ConstVectorView u, VectorView h) const noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
     HURDLE_REFUSE_IF(h.size() != shape_.sensors) return Status::bad_size;
+    return predict_prechecked(j, u, h);
+  }
+  /// predict() for a caller that has checked j and every size against the shape.
+  [[nodiscard]] Status predict_prechecked(Index j, ConstVectorView u, VectorView h) const noexcept {
     detail::affine_predict(weights_, shape_.sensors, j, u, h);
     return Status::ok;
   }
@@ -121,6 +129,11 @@ class Newton {
   [[nodiscard]] Status learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
     HURDLE_REFUSE_IF(d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
+    return learn_prechecked(j, u, d, mu);
+  }
+  /// learn() for a caller that has checked j and every size against the shape.
+  [[nodiscard]] Status learn_prechecked(Index j, ConstVectorView u, ConstVectorView d,
+                                       ConstVectorView mu) noexcept {
     if (observed_phase_ != j) return Status::bad_order;
     const Index n = shape_.inputs();
     if (j != gain_phase_ || gain_input_ != u) {

@@ -55,6 +55,10 @@ class ConstantRate {
   [[nodiscard]] Status update(Index j, ConstVectorView d, Scalar eta, VectorView mu) noexcept {
     if (!detail::valid_phase(shape_, j)) return Status::bad_phase;
     if (d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
+    return update_prechecked(j, d, eta, mu);
+  }
+  /// update() for a caller that has checked j and every size against the shape.
+  [[nodiscard]] Status update_prechecked(Index, ConstVectorView, Scalar eta, VectorView mu) noexcept {
     const Scalar rate = params_.scale * eta;
     if (!(eta >= 0) || !std::isfinite(rate)) return Status::bad_value;
     mu.setConstant(rate);
@@ -127,6 +131,10 @@ class ConfidenceRate {
   [[nodiscard]] Status update(Index j, ConstVectorView d, Scalar eta, VectorView mu) noexcept {
     HURDLE_REFUSE_IF(!detail::valid_phase(shape_, j)) return Status::bad_phase;
     HURDLE_REFUSE_IF(d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
+    return update_prechecked(j, d, eta, mu);
+  }
+  /// update() for a caller that has checked j and every size against the shape.
+  [[nodiscard]] Status update_prechecked(Index j, ConstVectorView d, Scalar eta, VectorView mu) noexcept {
     HURDLE_REFUSE_IF(!(eta >= 0 && eta <= std::numeric_limits<Scalar>::max())) return Status::bad_value;
     const Index ns = shape_.sensors;
     const Index first = j * ns;

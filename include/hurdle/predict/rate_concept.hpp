@@ -41,6 +41,11 @@ namespace hurdle {
 ///                             rule) for every learned member, its own name
 ///                             only (a composition prefixes it; StateRule: what
 ///                             a loaded value must satisfy)
+///   s.update_prechecked(j, d, eta, mu)  optional (rate_has_prechecked_update_v):
+///                             update() without the index and size checks,
+///                             for a caller that made them against the same
+///                             shape (DetectionStage); out-of-shape arguments
+///                             are undefined behaviour there
 /// Models: ConstantRate, ConfidenceRate.
 template <class S, class = void>
 struct is_rate_schedule : std::false_type {};
@@ -61,6 +66,15 @@ struct is_rate_schedule<
 
 template <class S>
 inline constexpr bool is_rate_schedule_v = is_rate_schedule<S>::value;
+
+template <class S, class = void>
+struct rate_has_prechecked_update : std::false_type {};
+template <class S>
+struct rate_has_prechecked_update<S, std::void_t<decltype(std::declval<S&>().update_prechecked(
+                                         Index{}, std::declval<ConstVectorView>(), Scalar{},
+                                         std::declval<VectorView>()))>> : std::true_type {};
+template <class S>
+inline constexpr bool rate_has_prechecked_update_v = rate_has_prechecked_update<S>::value;
 
 /// S::has_confidence, true when S does not declare it.
 template <class S, class = void>

@@ -68,10 +68,16 @@ class Rls {
   [[nodiscard]] Status observe(Index j, ConstVectorView u) noexcept {
     return detail::check_phase_input(shape_, j, u.size());
   }
+  /// observe() for a caller that has checked j and u's size against the shape.
+  [[nodiscard]] Status observe_prechecked(Index, ConstVectorView) noexcept { return Status::ok; }
 
   [[nodiscard]] Status predict(Index j, ConstVectorView u, VectorView h) const noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
     HURDLE_REFUSE_IF(h.size() != shape_.sensors) return Status::bad_size;
+    return predict_prechecked(j, u, h);
+  }
+  /// predict() for a caller that has checked j and every size against the shape.
+  [[nodiscard]] Status predict_prechecked(Index j, ConstVectorView u, VectorView h) const noexcept {
     detail::affine_predict(weights_, shape_.sensors, j, u, h);
     return Status::ok;
   }
@@ -81,6 +87,11 @@ class Rls {
   [[nodiscard]] Status learn(Index j, ConstVectorView u, ConstVectorView d, ConstVectorView mu) noexcept {
     if (const Status s = detail::check_phase_input(shape_, j, u.size()); s != Status::ok) return s;
     HURDLE_REFUSE_IF(d.size() != shape_.sensors || mu.size() != shape_.sensors) return Status::bad_size;
+    return learn_prechecked(j, u, d, mu);
+  }
+  /// learn() for a caller that has checked j and every size against the shape.
+  [[nodiscard]] Status learn_prechecked(Index j, ConstVectorView u, ConstVectorView d,
+                                       ConstVectorView mu) noexcept {
     const Scalar dmax = detail::max_abs_or_inf(d);
     if (!(dmax <= std::numeric_limits<Scalar>::max()) || !detail::all_finite(mu)) return Status::bad_value;
     const Index n = shape_.inputs();

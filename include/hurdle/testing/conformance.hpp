@@ -245,7 +245,8 @@ std::uint64_t allocations_of(const AllocationCounter& count, F&& f) {
 /// Predictor P (hurdle/predict/concept.hpp): the parameter descriptions
 /// and their bounds; each call refuses a bad phase and bad sizes and then
 /// changes nothing; 20 strides of a synthetic signal leave a finite state
-/// whose members are named once; no call allocates (given a counter).
+/// whose members are named once; no call allocates (given a counter); the
+/// prechecked calls, if P has them, compute exactly what the checked ones do.
 template <class P>
 Problems check_predictor(const GridShape& shape, const typename P::Params& params = {},
                          const AllocationCounter& allocations = {}) {
@@ -270,19 +271,31 @@ Problems check_predictor(const GridShape& shape, const typename P::Params& param
     detail::add(out, "learn accepted a bad phase or size");
   if (snapshot(p) != before) detail::add(out, "a refused call changed the state");
   if (p.max_rate(-1) != 0 || p.max_rate(shape.phases) != 0) detail::add(out, "max_rate of a bad phase is not 0");
+  P twin(shape, params);  // the same inputs through the prechecked calls
+  Vector twin_h(ns);
+  bool same = true;
   std::uint64_t allocated = 0;
   for (Index stride = 0; stride < 20; ++stride) {
     for (Index j = 0; j < shape.phases; ++j) {
       u = detail::input_of(shape, j, stride);
+      Status s[3];
       allocated += detail::allocations_of(allocations, [&] {
-        (void)p.observe(j, u);
-        (void)p.predict(j, u, h);
+        s[0] = hurdle::detail::status_of([&] { return p.observe(j, u); });
+        s[1] = hurdle::detail::status_of([&] { return p.predict(j, u, h); });
         d = Vector::Constant(ns, 0.5) - h;
         mu.setConstant(0.5 * p.max_rate(j));
-        (void)p.learn(j, u, d, mu);
+        s[2] = hurdle::detail::status_of([&] { return p.learn(j, u, d, mu); });
       });
+      if constexpr (predictor_has_prechecked_calls_v<P>) {
+        using hurdle::detail::status_of;
+        same = same && s[0] == status_of([&] { return twin.observe_prechecked(j, u); }) &&
+               s[1] == status_of([&] { return twin.predict_prechecked(j, u, twin_h); }) && twin_h == h &&
+               s[2] == status_of([&] { return twin.learn_prechecked(j, u, d, mu); });
+      }
     }
   }
+  if (!same || (predictor_has_prechecked_calls_v<P> && snapshot(twin) != snapshot(p)))
+    detail::add(out, "the prechecked calls differ from the checked ones");
   if (allocated != 0) detail::add(out, "observe, predict or learn allocated " + std::to_string(allocated) + " times");
   if (p.weights().rows() != shape.inputs() || p.weights().cols() != shape.cells())
     detail::add(out, "weights() is not (n_f + 1) x cells");
@@ -309,6 +322,9 @@ Problems check_rate_schedule(const GridShape& shape, const typename S::Params& p
       !refused(s.update(0, d, 0.1, short_mu)) || !refused(s.update(0, d, std::numeric_limits<Scalar>::quiet_NaN(), mu)))
     detail::add(out, "update accepted a bad phase, size or eta");
   if (snapshot(s) != before) detail::add(out, "a refused update changed the state");
+  S twin(shape, params);  // the same errors through update_prechecked
+  Vector twin_mu(ns);
+  bool same = true;
   std::uint64_t allocated = 0;
   for (Index n = 0; n < 40 * shape.phases; ++n) {
     d.setConstant(n % 17 == 3 ? 0.8 : 0.02);
@@ -317,7 +333,14 @@ Problems check_rate_schedule(const GridShape& shape, const typename S::Params& p
       detail::add(out, "a rate outside [0, 1.5 eta]");
       break;
     }
+    if constexpr (rate_has_prechecked_update_v<S>) {
+      const Status st =
+          hurdle::detail::status_of([&] { return twin.update_prechecked(n % shape.phases, d, 0.2, twin_mu); });
+      same = same && st == Status::ok && twin_mu == mu;
+    }
   }
+  if (!same || (rate_has_prechecked_update_v<S> && snapshot(twin) != snapshot(s)))
+    detail::add(out, "update_prechecked differs from update");
   if (allocated != 0) detail::add(out, "update allocated " + std::to_string(allocated) + " times");
   const Vector& beta = s.confidence();
   if (beta.size() != shape.cells() || !((beta.array() >= 0).all() && (beta.array() <= 1).all()))
@@ -344,12 +367,16 @@ Problems check_gain_rule(const GridShape& shape, const typename G::Params& param
       g.update(0, d, Vector::Zero(ns + 1)) == Status::ok)
     detail::add(out, "update accepted a bad phase or size");
   if (snapshot(g) != before) detail::add(out, "a refused update changed the state");
+  G twin(shape, params);  // the same errors through update_prechecked
   std::uint64_t allocated = 0;
   for (Index n = 0; n < 40 * shape.phases; ++n) {
     d.setConstant(n % 7 == 0 ? 1e300 : (n % 5 == 0 ? 0.9 : 0.01));
     if (n % 11 == 0) d(0) = std::numeric_limits<Scalar>::quiet_NaN();
     allocated += detail::allocations_of(allocations, [&] { (void)g.update(n % shape.phases, d, beta); });
+    if constexpr (gain_has_prechecked_update_v<G>) (void)twin.update_prechecked(n % shape.phases, d, beta);
   }
+  if (gain_has_prechecked_update_v<G> && snapshot(twin) != snapshot(g))
+    detail::add(out, "update_prechecked differs from update");
   if (allocated != 0) detail::add(out, "update allocated " + std::to_string(allocated) + " times");
   if (g.gains().size() != shape.cells() || !(g.gains().array() > 0).all())
     detail::add(out, "gains() is not one positive value per cell");
