@@ -492,6 +492,63 @@ TEST_CASE("Closed loop: seven start positions - a growing weight norm cuts the l
 }
 
 namespace {
+namespace {
+/// SpyCpg with the nominal hip amplitude and the period that
+/// lift_off_in_effective_strides reads.
+class SizedSpyCpg : public SpyCpg {
+ public:
+  static constexpr const char* name = "SizedSpyCpg";
+  struct Params : hurdle::NoParams {
+    Eigen::Vector4d hip_amplitude = Eigen::Vector4d::Constant(0.16);
+  };
+  explicit SizedSpyCpg(const Params&) : SpyCpg(SpyCpg::Params{}) {}
+  Scalar period() const noexcept { return 1.0; }
+};
+}  // namespace
+
+TEST_CASE("lift_off_in_effective_strides: the lift-off in strides of the modulated gait", "[controller][reflex][graded]") {
+  using Sized = Controller<Lms, ConfidenceRate, GaussianGain, StmMap, SizedSpyCpg>;
+  Sized::Params p;
+  p.lift_off_learning = true;
+  p.lift_off_in_effective_strides = true;
+  Sized c(p);
+  Vector f = Vector::Zero(8), r = Vector::Constant(10, 300.0), q = Vector::Zero(8);
+  TickInput in;
+  in.stride_length = 0.1;
+  in.obstacle_distance = 0.07;
+  for (int t = 0; t < 1000 && !c.reflex().active(); ++t) {
+    set_bl(c, 0.02);  // with zero weights, each tick's Eq. 3.30 takes bl to 0.02 e^(-dt / tau_bl)
+    REQUIRE(c.tick(f, r, in, q).status == TickStatus::ok);
+  }
+  REQUIRE(c.reflex().active());
+  // m = k_bl bl = 2 * 0.02 e^(-0.001 / 0.2) on every tick; its mean over the
+  // period T = 1 s after n ticks is m (1 - (1 - dt / T)^n), and the lift-off
+  // 0.07 m is 0.7 L of the nominal 0.1 m stride, 0.7 A / (A + mean) of the
+  // modulated one (A = 0.16 rad). The reflex arms at once and lifts off on
+  // the swing's first tick, n = 751: mean 0.0210, 0.6187 strides.
+  const Scalar m = 2 * 0.02 * std::exp(-0.001 / 0.2);
+  const auto n = static_cast<Scalar>(c.ticks());
+  const Scalar mean = m * (1 - std::pow(1 - 0.001, n));
+  CHECK(c.lift_off_distance() == Approx(0.7 * 0.16 / (0.16 + mean)));
+  CHECK(c.lift_off_distance() == Approx(0.6187).margin(0.002));
+  // Without it the same lift-off is 0.7 strides.
+  p.lift_off_in_effective_strides = false;
+  Sized plain(p);
+  for (int t = 0; t < 1000 && !plain.reflex().active(); ++t) {
+    set_bl(plain, 0.02);
+    REQUIRE(plain.tick(f, r, in, q).status == TickStatus::ok);
+  }
+  CHECK(plain.lift_off_distance() == Approx(0.7));
+}
+
+TEST_CASE("lift_off_in_effective_strides needs a CPG with a hip amplitude and a period", "[controller][config]") {
+  using Spied = Controller<Lms, ConfidenceRate, GaussianGain, StmMap, SpyCpg>;
+  Spied::Params p;
+  p.lift_off_learning = true;
+  p.lift_off_in_effective_strides = true;
+  CHECK(config_error<Spied>(p).find("lift_off_in_effective_strides") != std::string::npos);
+}
+
 /// The controller around fake detection policies and a recording map:
 /// only the composition is under test.
 using Faked = Controller<hurdle_test::FakePredictor, hurdle_test::FakeRate, hurdle_test::FakeGain,

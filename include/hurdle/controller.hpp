@@ -96,6 +96,14 @@ struct has_graded_learn : std::false_type {};
 template <class T>
 struct has_graded_learn<T, std::void_t<decltype(std::declval<T&>().learn(int{}, Scalar{}))>>
     : std::bool_constant<noexcept(std::declval<T&>().learn(int{}, Scalar{}))> {};
+/// A PatternGenerator with Params::hip_amplitude (an Eigen vector) and
+/// period() (Params::lift_off_in_effective_strides).
+template <class C, class = void>
+struct has_hip_amplitude_and_period : std::false_type {};
+template <class C>
+struct has_hip_amplitude_and_period<
+    C, std::void_t<decltype(std::declval<const typename C::Params&>().hip_amplitude.mean()),
+                   decltype(std::declval<const C&>().period())>> : std::true_type {};
 }  // namespace detail
 /// A LearningMap that takes a signal's strength, noexcept (Params::lift_off_learning).
 template <class T>
@@ -173,6 +181,14 @@ class Controller {
     /// how much. false: the dissertation's, touches only, each with its
     /// own sign and strength 1 (docs/learning.md §17).
     bool lift_off_learning = false;
+    /// true: lift_off_learning measures the lift-off distance in strides
+    /// of the gait in effect, L (A + m) / A, m the stride modulation k_bl bl
+    /// averaged over the last CPG period and A the mean nominal hip
+    /// amplitude, instead of in strides L of the unmodulated gait: the
+    /// reflex's clean window scales with the stride the learning itself
+    /// lengthens or shortens (docs/learning.md §22). Needs a CPG whose
+    /// Params have hip_amplitude and which has period() (HopfCpg).
+    bool lift_off_in_effective_strides = false;
     Scalar lift_off_target = 0.77;
     Scalar lift_off_tolerance = 0.18;
     Scalar max_signal_strength = 4.0;
@@ -224,6 +240,9 @@ class Controller {
       v(ParamInfo{"lift_off_learning", "", "each step-over's lift-off distance is a graded learning signal", "",
                   Bounds::any()},
         p.lift_off_learning);
+      v(ParamInfo{"lift_off_in_effective_strides", "",
+                  "lift-off distances in strides of the modulated gait, L (A + mean k_bl bl) / A", "", Bounds::any()},
+        p.lift_off_in_effective_strides);
       v(ParamInfo{"lift_off_target", "", "the lift-off distance a step-over should have (lift_off_learning)", "L",
                   Bounds::above(0)},
         p.lift_off_target);
@@ -322,6 +341,7 @@ class Controller {
     // CPG: k_bl bl on every leg's hip amplitude (Eq. 3.30).
     const Scalar modulation = params_.nominal_step_over && stepping_over() ? Scalar(0) : stride_modulation();
     (void)detail::status_of([&] { return cpg_.set_stride_modulation(modulation); });
+    if (params_.lift_off_in_effective_strides) average_modulation(modulation, in.dt);
     (void)detail::status_of([&] { return cpg_.step(in.dt); });
     // Reflex, from the stepping leg's swing after this step; its boost
     // takes effect from the next step. Under reflex_ignores_modulation the
@@ -333,7 +353,7 @@ class Controller {
     const bool was_stepping_over = stepping_over();
     const bool was_active = reflex_.active();
     const ReflexBoost boost = reflex_.update(in.dt, distance, stride, cpg_.in_swing(reflex_.leg()));
-    if (reflex_.active() && !was_active) lifted_off(distance / stride);
+    if (reflex_.active() && !was_active) lifted_off(distance / effective_stride(stride));
     if constexpr (has_forget_v<Map>) {
       if (params_.forget_after_reflex && was_stepping_over && !stepping_over()) map_.forget();
     }
@@ -435,6 +455,7 @@ class Controller {
     visit("out_of_range_samples", self.out_of_range_samples_, StateRule::count);
     visit("refused_phases", self.refused_phases_, StateRule::count);
     visit("lift_off", self.lift_off_);
+    visit("mean_modulation", self.mean_modulation_, HopfCpg::kSignedAngleRange);
   }
 
   static const Params& checked(const Params& p) {
@@ -458,6 +479,9 @@ class Controller {
                     "false for a map without forget()", 1);
     detail::require(!p.lift_off_learning || has_graded_learn_v<Map>, "Controller", "lift_off_learning",
                     "false for a map without learn(delta, strength)", 1);
+    detail::require(!p.lift_off_in_effective_strides || nominal_hip_amplitude(p.cpg) > 0, "Controller",
+                    "lift_off_in_effective_strides",
+                    "false for a CPG without a positive Params::hip_amplitude and period()", 1);
     detail::require(p.reflex_trigger == ReflexTrigger::distance || p.obstacle.reach.size() == p.shape.sensors,
                     "Controller", "obstacle.reach.size()", "n_s under the detection and both triggers",
                     p.obstacle.reach.size());
@@ -477,6 +501,34 @@ class Controller {
     }
     if (applied) ++learning_signals_;
     return applied;
+  }
+
+  /// The mean nominal hip amplitude A of a CPG whose Params have
+  /// hip_amplitude and which has period(); 0 for any other.
+  static Scalar nominal_hip_amplitude(const typename Cpg::Params& p) noexcept {
+    if constexpr (detail::has_hip_amplitude_and_period<Cpg>::value) {
+      return p.hip_amplitude.mean();
+    } else {
+      (void)p;
+      return 0;
+    }
+  }
+
+  /// m-bar += (m - m-bar) min(dt / T, 1), T the CPG's period: the modulation
+  /// over about the last stride.
+  void average_modulation(Scalar modulation, Scalar dt) noexcept {
+    if constexpr (detail::has_hip_amplitude_and_period<Cpg>::value) {
+      mean_modulation_ += (modulation - mean_modulation_) * std::min(dt / cpg_.period(), Scalar(1));
+    }
+  }
+
+  /// L, or under lift_off_in_effective_strides L (A + m-bar) / A (NaN where
+  /// that is not > 0: the lift-off is then unknown).
+  Scalar effective_stride(Scalar stride) const noexcept {
+    if (!params_.lift_off_in_effective_strides) return stride;
+    const Scalar a = nominal_hip_amplitude(params_.cpg);
+    const Scalar factor = (a + mean_modulation_) / a;
+    return factor > 0 ? stride * factor : std::numeric_limits<Scalar>::quiet_NaN();
   }
 
   /// The reflex lifted off with the obstacle d strides ahead (NaN: unknown);
@@ -538,6 +590,7 @@ class Controller {
   Index out_of_range_samples_ = 0;
   Index refused_phases_ = 0;
   Scalar lift_off_ = -1;  // strides L; -1: unknown
+  Scalar mean_modulation_ = 0;  // rad, k_bl bl over about the last CPG period (lift_off_in_effective_strides)
 };
 
 }  // namespace hurdle

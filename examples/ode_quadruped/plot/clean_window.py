@@ -2,11 +2,13 @@
 # SPDX-License-Identifier: MIT
 """Outcome of the step-over reflex against its lift-off distance, pooled over campaigns.
 
-    /usr/bin/python3 examples/ode_quadruped/plot/clean_window.py DIR [DIR...] [--bin 0.1] [--png FILE]
+    /usr/bin/python3 examples/ode_quadruped/plot/clean_window.py DIR [DIR...] [--bin 0.1] [--stride-length M] [--png FILE]
 
 Reads every trial of every run in each DIR/runs.jsonl (hurdle_quadruped
 sweep): the fore-right paw's distance to the obstacle at the reflex's
-lift-off (reflex_start_distance, in stride lengths L) and which touch
+lift-off (reflex_start_distance, in stride lengths L: each run's own, or
+--stride-length, e.g. the unmodulated stride of a sweep run with a changed
+hip amplitude) and which touch
 followed (sensor: fore, base, back, or none = clean). Prints, per bin of
 lift-off distance, the trials and the share of each outcome; --png also
 draws it (200 dpi, and a PDF beside it). Only the standard library is
@@ -24,10 +26,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dirs", nargs="+", help="campaign directories")
     ap.add_argument("--bin", type=float, default=0.1, help="bin width, stride lengths (default 0.1)")
+    ap.add_argument("--stride-length", type=float, help="L in metres for every run (default: each run's stride_length)")
     ap.add_argument("--png", help="also draw the shares to this PNG (and a PDF beside it)")
     a = ap.parse_args()
     if not a.bin > 0:
         sys.exit("clean_window.py: --bin must be > 0")
+    if a.stride_length is not None and not a.stride_length > 0:
+        sys.exit("clean_window.py: --stride-length must be > 0 (metres)")
     bins = collections.defaultdict(collections.Counter)
     for d in a.dirs:
         path = os.path.join(d, "runs.jsonl")
@@ -40,7 +45,7 @@ def main():
                 except ValueError:
                     sys.exit(f"clean_window.py: {path}:{n} is not JSON")
                 res = run.get("result") or {}
-                L = res.get("stride_length")
+                L = a.stride_length or res.get("stride_length")
                 for t in res.get("trials", []):
                     dist = t.get("reflex_start_distance")
                     if dist is None or not L:

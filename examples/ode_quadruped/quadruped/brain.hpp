@@ -72,6 +72,8 @@ struct LearnerSettings {
   bool lift_off_learning = true;
   double lift_off_target = 0.77;
   double lift_off_tolerance = 0.18;
+  /// hurdle::Controller::Params::lift_off_in_effective_strides.
+  bool lift_off_in_effective_strides = false;
   double max_signal_strength = 2.0;
 };
 
@@ -131,6 +133,7 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.max_stride_modulation = ls.max_stride_modulation;
   p.lift_off_learning = ls.lift_off_learning;
   p.lift_off_target = ls.lift_off_target;
+  p.lift_off_in_effective_strides = ls.lift_off_in_effective_strides;
   p.lift_off_tolerance = ls.lift_off_tolerance;
   p.max_signal_strength = ls.max_signal_strength;
   return p;
