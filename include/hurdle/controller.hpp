@@ -186,7 +186,7 @@ class Controller {
     /// averaged over the last CPG period and A the mean nominal hip
     /// amplitude, instead of in strides L of the unmodulated gait: the
     /// reflex's clean window scales with the stride the learning itself
-    /// lengthens or shortens (docs/learning.md §22). Needs a CPG whose
+    /// lengthens or shortens (docs/learning.md §21). Needs a CPG whose
     /// Params have hip_amplitude and which has period() (HopfCpg).
     bool lift_off_in_effective_strides = false;
     Scalar lift_off_target = 0.77;

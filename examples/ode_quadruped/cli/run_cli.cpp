@@ -257,7 +257,8 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
       ->check(CLI::Range(0.01, 10.0));
   app->add_option("--lift-off-in-effective-strides", o.learner.lift_off_in_effective_strides,
                   "true: a lift-off distance is measured in strides of the modulated gait, L (A + mean k_bl bl) / A, "
-                  "for the target and the tolerance (false: in strides L of the unmodulated gait; docs/learning.md §22)")
+                  "for the target and the tolerance (false: in strides L of the unmodulated gait; "
+                  "docs/learning.md §21)")
       ->capture_default_str();
   app->add_option("--lift-off-tolerance", o.learner.lift_off_tolerance,
                   "a lift-off farther than this from the target is a signal, of strength distance / tolerance; "

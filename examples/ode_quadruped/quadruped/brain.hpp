@@ -72,8 +72,10 @@ struct LearnerSettings {
   bool lift_off_learning = true;
   double lift_off_target = 0.77;
   double lift_off_tolerance = 0.18;
-  /// hurdle::Controller::Params::lift_off_in_effective_strides.
-  bool lift_off_in_effective_strides = false;
+  /// hurdle::Controller::Params::lift_off_in_effective_strides: the one
+  /// target serves both robots, whose clean windows move with the learned
+  /// modulation in strides of the unmodulated gait (docs/learning.md §21).
+  bool lift_off_in_effective_strides = true;
   double max_signal_strength = 2.0;
 };
 
