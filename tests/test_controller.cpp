@@ -541,6 +541,41 @@ TEST_CASE("lift_off_in_effective_strides: the lift-off in strides of the modulat
   CHECK(plain.lift_off_distance() == Approx(0.7));
 }
 
+TEST_CASE("lift_off_in_effective_strides: the tracker's odometry walks the modulated stride", "[controller][tracker]") {
+  using Sized = Controller<Lms, ConfidenceRate, GaussianGain, StmMap, SizedSpyCpg>;
+  const auto walked_after = [](bool effective) {
+    Sized::Params p;
+    p.lift_off_learning = true;
+    p.lift_off_in_effective_strides = effective;
+    p.obstacle.reach = Vector::Constant(10, 0.5);  // tracks; no obstacle is ever seen
+    Sized c(p);
+    Vector f = Vector::Zero(8), r = Vector::Constant(10, 300.0), q = Vector::Zero(8);
+    TickInput in;
+    in.stride_length = 0.1;
+    for (int t = 0; t < 2000; ++t) {
+      set_bl(c, 0.02);
+      REQUIRE(c.tick(f, r, in, q).status == TickStatus::ok);
+    }
+    Scalar walked = -1;
+    auto read = [&walked](const char* name, auto& member, auto&&...) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(member)>, Scalar>) {
+        const std::string n(name);
+        if (n.size() > 7 && n.compare(n.size() - 7, 7, ".walked") == 0) walked = member;
+      }
+    };
+    c.visit_state(read);
+    return walked;
+  };
+  // The spy's phase steps 1/1000 a tick and the profile is uniform: the
+  // 1999 advances after the first walk 0.1 m / 1000 each, times
+  // (A + mean) / A under the flag, the mean before tick t being
+  // m (1 - 0.999^(t-1)) with m = 2 * 0.02 e^(-0.001 / 0.2), A = 0.16.
+  CHECK(walked_after(false) == Approx(1999 * 1e-4));
+  const Scalar m = 2 * 0.02 * std::exp(-0.001 / 0.2);
+  const Scalar sum_of_means = m * (1999 - 0.999 * (1 - std::pow(0.999, 1999)) / 0.001);
+  CHECK(walked_after(true) == Approx(1e-4 * (1999 + sum_of_means / 0.16)));
+}
+
 TEST_CASE("lift_off_in_effective_strides needs a CPG with a hip amplitude and a period", "[controller][config]") {
   using Spied = Controller<Lms, ConfidenceRate, GaussianGain, StmMap, SpyCpg>;
   Spied::Params p;

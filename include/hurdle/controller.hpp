@@ -186,7 +186,8 @@ class Controller {
     /// averaged over the last CPG period and A the mean nominal hip
     /// amplitude, instead of in strides L of the unmodulated gait: the
     /// reflex's clean window scales with the stride the learning itself
-    /// lengthens or shortens (docs/learning.md §21). Needs a CPG whose
+    /// lengthens or shortens (docs/learning.md §21). The obstacle tracker's
+    /// odometry then walks that stride too. Needs a CPG whose
     /// Params have hip_amplitude and which has period() (HopfCpg).
     bool lift_off_in_effective_strides = false;
     Scalar lift_off_target = 0.77;
@@ -330,7 +331,9 @@ class Controller {
     const Scalar stride = std::isfinite(in.stride_length) ? in.stride_length : params_.stride_length;
     if (tracker_.enabled()) {
       if (sample_ok) (void)tracker_.take_ranges(ranges);
-      (void)tracker_.advance(phase, stride);  // an L not > 0 is refused there
+      // Odometry in the strides the gait walks now, under lift_off_in_effective_strides.
+      const Scalar walked = effective_stride(stride);
+      (void)tracker_.advance(phase, std::isfinite(walked) ? walked : stride);  // an L not > 0 is refused there
     }
 
     // None of the calls below can fail: the bin is in [0, n_p), dt in (0,
