@@ -272,7 +272,8 @@ class Controller {
         map_(params.shape, params.map),
         cpg_(params.cpg),
         reflex_(params.reflex),
-        tracker_(params.shape.sensors, params.obstacle) {
+        tracker_(params.shape.sensors, params.obstacle),
+        nominal_amplitude_(nominal_hip_amplitude(params.cpg)) {
     targets_ = Vector::Zero(kJointCount);
     (void)detail::status_of([&] { return cpg_.joint_targets(targets_); });
   }
@@ -529,8 +530,7 @@ class Controller {
   /// that is not > 0: the lift-off is then unknown).
   Scalar effective_stride(Scalar stride) const noexcept {
     if (!params_.lift_off_in_effective_strides) return stride;
-    const Scalar a = nominal_hip_amplitude(params_.cpg);
-    const Scalar factor = (a + mean_modulation_) / a;
+    const Scalar factor = (nominal_amplitude_ + mean_modulation_) / nominal_amplitude_;
     return factor > 0 ? stride * factor : std::numeric_limits<Scalar>::quiet_NaN();
   }
 
@@ -594,6 +594,7 @@ class Controller {
   Index refused_phases_ = 0;
   Scalar lift_off_ = -1;  // strides L; -1: unknown
   Scalar mean_modulation_ = 0;  // rad, k_bl bl over about the last CPG period (lift_off_in_effective_strides)
+  Scalar nominal_amplitude_;    // A of effective_stride(), from params_.cpg: derived, not state
 };
 
 }  // namespace hurdle
