@@ -749,7 +749,7 @@ TEST_CASE("ObstacleTracker: unknown until min_detections, forgotten a stride pas
   REQUIRE(t.advance(0.0, 0.1) == Status::ok);
   phase(t, (Vector(3) << 150, 0, 0).finished(), (Vector(3) << -1, 0, 0).finished());
   CHECK(std::isnan(t.distance()));
-  phase(t, (Vector(3) << 150, 0, 0).finished(), (Vector(3) << -1, 0, 0).finished());
+  phase(t, (Vector(3) << 0, 75, 0).finished(), (Vector(3) << 0, -1, 0).finished());  // 0.002 x 75: 0.15 m too
   REQUIRE(t.distance() == hurdle_test::Approx(0.18).margin(1e-12));
   const double r = 0.05 * 0.15 * 0.05 * 0.15 + 0.003 * 0.003;
   REQUIRE(t.deviation() == hurdle_test::Approx(std::sqrt(r / 2)).epsilon(1e-12));
@@ -766,6 +766,42 @@ TEST_CASE("ObstacleTracker: unknown until min_detections, forgotten a stride pas
   REQUIRE(t.advance(0.9, 0.1) == Status::ok);
   CHECK(std::isnan(t.distance()));
   CHECK(t.detections() == 0);
+}
+
+TEST_CASE("ObstacleTracker: a sensor's later detections of the obstacle (its top) confirm it but do not move it",
+          "[controller][tracker]") {
+  for (const bool first_only : {true, false}) {
+    ObstacleTracker::Params p = tracker_params();
+    p.first_detection_per_sensor = first_only;
+    ObstacleTracker t(3, p);
+    REQUIRE(t.advance(0.0, 0.07) == Status::ok);
+    phase(t, (Vector(3) << 150, 0, 0).finished(), (Vector(3) << -1, 0, 0).finished());  // 0.15 m, the face
+    phase(t, (Vector(3) << 156, 0, 0).finished(), (Vector(3) << -1, 0, 0).finished());  // 0.156 m, the top
+    const double r1 = 0.05 * 0.15 * 0.05 * 0.15 + 0.003 * 0.003;
+    const double r2 = 0.05 * 0.156 * 0.05 * 0.156 + 0.003 * 0.003;
+    const double both = (0.15 / r1 + 0.156 / r2) / (1 / r1 + 1 / r2);
+    CHECK(t.detections() == 2);  // the top confirms the obstacle either way
+    CHECK(t.distance() == hurdle_test::Approx((first_only ? 0.15 : both) + 0.03).epsilon(1e-12));
+    // Another sensor's first detection is measured either way.
+    phase(t, (Vector(3) << 0, 80, 0).finished(), (Vector(3) << 0, -1, 0).finished());  // 0.16 m
+    const double r3 = 0.05 * 0.16 * 0.05 * 0.16 + 0.003 * 0.003;
+    const double with_third = first_only ? (0.15 / r1 + 0.16 / r3) / (1 / r1 + 1 / r3)
+                                         : (0.15 / r1 + 0.156 / r2 + 0.16 / r3) / (1 / r1 + 1 / r2 + 1 / r3);
+    CHECK(t.detections() == 3);
+    CHECK(t.distance() == hurdle_test::Approx(with_third + 0.03).epsilon(1e-12));
+    // Sensor 0 far outside the gate (0.40 m): a new obstacle, measured (min_detections 1).
+    phase(t, (Vector(3) << 400, 0, 0).finished(), (Vector(3) << -1, 0, 0).finished());
+    CHECK(t.detections() == 1);
+    CHECK(t.distance() == hurdle_test::Approx(0.43).margin(1e-12));
+    // In the new track sensor 0 has been seen and sensor 1 not.
+    phase(t, (Vector(3) << 404, 200, 0).finished(), (Vector(3) << -1, -1, 0).finished());
+    const double ra = 0.05 * 0.40 * 0.05 * 0.40 + 0.003 * 0.003;
+    const double rb = 0.05 * 0.404 * 0.05 * 0.404 + 0.003 * 0.003;
+    const double new_track = first_only ? (0.40 / ra + 0.40 / ra) / (2 / ra)
+                                        : (0.40 / ra + 0.404 / rb + 0.40 / ra) / (2 / ra + 1 / rb);
+    CHECK(t.detections() == 3);
+    CHECK(t.distance() == hurdle_test::Approx(new_track + 0.03).epsilon(1e-12));
+  }
 }
 
 TEST_CASE("ObstacleTracker: bad input is refused with nothing changed", "[controller][tracker]") {

@@ -35,6 +35,12 @@ namespace hurdle {
 ///   p starts a candidate, which replaces p once it has `min_detections`
 ///   consistent detections of its own: one stray detection does not undo a
 ///   confirmed obstacle, and a new obstacle is taken up.
+/// - With `first_detection_per_sensor` (the default) only each sensor's first
+///   detection of an obstacle moves p; its later consistent ones still count
+///   toward `min_detections`. Why: a ray that comes nearer sweeps up the
+///   obstacle's face and then along its top, so its later detections read
+///   the top, beyond the face (the ODE example: p from first detections
+///   +2.6 mm at the lift-off, from all +5.2 mm; docs/learning.md §23).
 /// - distance() = p − s + b, b (`paw_offset`) the stepping paw's distance
 ///   behind the sensors at its lift-off: at each lift-off it is the paw's
 ///   own distance. NaN until `min_detections` consistent detections, and
@@ -52,6 +58,7 @@ class ObstacleTracker {
     Scalar drift = 0.0005;        ///< q
     Scalar gate = 3;
     Index min_detections = 2;
+    bool first_detection_per_sensor = true;
 
     template <class P, class V, detail::if_params<P, Params> = 0>
     friend void visit_params(P& p, V&& v) {
@@ -74,13 +81,21 @@ class ObstacleTracker {
       v(ParamInfo{"min_detections", "", "consistent detections before distance() is known", "",
                   Bounds::at_least(1)},
         p.min_detections);
+      v(ParamInfo{"first_detection_per_sensor", "",
+                  "only each sensor's first detection of an obstacle moves its position (later ones read the top)", "",
+                  Bounds::any()},
+        p.first_detection_per_sensor);
     }
   };
 
   /// @throws ConfigError naming the parameter: a bound of visit_params, or
   ///         reach neither empty nor of size `sensors`.
   ObstacleTracker(Index sensors, const Params& params)
-      : p_(params), range_sum_(Vector::Zero(sensors)), paw_offset_(params.paw_offset) {
+      : p_(params),
+        range_sum_(Vector::Zero(sensors)),
+        sensor_detections_(Vector::Zero(sensors)),
+        candidate_sensor_detections_(Vector::Zero(sensors)),
+        paw_offset_(params.paw_offset) {
     check_params(p_, "hurdle::ObstacleTracker");
     detail::require(p_.reach.size() == 0 || p_.reach.size() == sensors, "hurdle::ObstacleTracker", "reach.size()",
                     "0 or n_s", p_.reach.size());
@@ -130,7 +145,7 @@ class ObstacleTracker {
       const Scalar walked = walked_sum_ / static_cast<Scalar>(range_count_);
       for (Index i = 0; i < o.size(); ++i) {
         const Scalar ahead = p_.reach(i) * range_sum_(i) / static_cast<Scalar>(range_count_);
-        if (o(i) < 0 && ahead > 0 && std::isfinite(ahead)) measure(walked + ahead, ahead);
+        if (o(i) < 0 && ahead > 0 && std::isfinite(ahead)) measure(walked + ahead, ahead, i);
       }
     }
     range_sum_.setZero();
@@ -143,7 +158,7 @@ class ObstacleTracker {
   Scalar distance() const noexcept {
     return known() ? position_ - walked_ + paw_offset_ : std::numeric_limits<Scalar>::quiet_NaN();
   }
-  /// Detections since the current obstacle was first seen.
+  /// Consistent detections since the current obstacle was first seen (whether or not they moved p).
   Index detections() const noexcept { return detections_; }
   /// The position's standard deviation, NaN if nothing is tracked.
   Scalar deviation() const noexcept {
@@ -188,6 +203,8 @@ class ObstacleTracker {
     detections_ = 0;
     variance_ = 0;
     candidate_detections_ = 0;
+    sensor_detections_.setZero();
+    candidate_sensor_detections_.setZero();
   }
 
   const Params& params() const noexcept { return p_; }
@@ -213,6 +230,8 @@ class ObstacleTracker {
     v("candidate_position", self.candidate_position_);
     v("candidate_variance", self.candidate_variance_, StateRule::non_negative);
     v("candidate_detections", self.candidate_detections_, StateRule::count);
+    v("sensor_detections", self.sensor_detections_, StateRule::count);
+    v("candidate_sensor_detections", self.candidate_sensor_detections_, StateRule::count);
     v("profile", self.profile_);
     v("profile_size", self.profile_size_, StateRule::count);
     v("range_sum", self.range_sum_);
@@ -240,13 +259,17 @@ class ObstacleTracker {
     return before + (at - static_cast<Scalar>(k)) * (profile_(k) - before);
   }
 
+  bool within_gate(Scalar position, Scalar variance, Scalar z, Scalar r) const noexcept {
+    return std::abs(z - position) <= p_.gate * std::sqrt(variance + r);
+  }
+
   // One step of the Kalman filter of a target at rest; false if z is outside the gate.
   bool fuse(Scalar& position, Scalar& variance, Index& count, Scalar z, Scalar r) const noexcept {
     if (count == 0) {
       position = z, variance = r, count = 1;
       return true;
     }
-    if (std::abs(z - position) > p_.gate * std::sqrt(variance + r)) return false;
+    if (!within_gate(position, variance, z, r)) return false;
     const Scalar k = variance / (variance + r);
     position += k * (z - position);
     variance *= 1 - k;
@@ -254,16 +277,41 @@ class ObstacleTracker {
     return true;
   }
 
-  void measure(Scalar z, Scalar ahead) noexcept {
+  // A sensor's detection consistent with a track it has already been measured
+  // in is its view of the obstacle's top: it confirms the track (counted
+  // toward min_detections) but does not move its position.
+  bool seen_before(Index count, const Vector& sensor_counts, Index i) const noexcept {
+    return p_.first_detection_per_sensor && count > 0 && sensor_counts(i) > 0;
+  }
+
+  void measure(Scalar z, Scalar ahead, Index i) noexcept {
     const Scalar sd = p_.relative_noise * ahead;
     const Scalar r = sd * sd + p_.noise_floor * p_.noise_floor;
-    if (fuse(position_, variance_, detections_, z, r)) return;
-    if (!fuse(candidate_position_, candidate_variance_, candidate_detections_, z, r)) {
+    if (seen_before(detections_, sensor_detections_, i) && within_gate(position_, variance_, z, r)) {
+      sensor_detections_(i) += 1;
+      ++detections_;
+      return;
+    }
+    if (fuse(position_, variance_, detections_, z, r)) {
+      sensor_detections_(i) += 1;
+      return;
+    }
+    if (seen_before(candidate_detections_, candidate_sensor_detections_, i) &&
+        within_gate(candidate_position_, candidate_variance_, z, r)) {
+      candidate_sensor_detections_(i) += 1;
+      ++candidate_detections_;
+    } else if (fuse(candidate_position_, candidate_variance_, candidate_detections_, z, r)) {
+      candidate_sensor_detections_(i) += 1;
+    } else {
       candidate_position_ = z, candidate_variance_ = r, candidate_detections_ = 1;
+      candidate_sensor_detections_.setZero();
+      candidate_sensor_detections_(i) = 1;
     }
     if (candidate_detections_ >= p_.min_detections || !known()) {
       position_ = candidate_position_, variance_ = candidate_variance_, detections_ = candidate_detections_;
+      sensor_detections_ = candidate_sensor_detections_;
       candidate_detections_ = 0;
+      candidate_sensor_detections_.setZero();
     }
   }
 
@@ -279,6 +327,8 @@ class ObstacleTracker {
   Scalar candidate_position_ = 0;  // an inconsistent detection's own track
   Scalar candidate_variance_ = 0;
   Index candidate_detections_ = 0;
+  Vector sensor_detections_;            // per sensor, its detections in the track (fused or not)
+  Vector candidate_sensor_detections_;  // and in the candidate's
   Vector profile_ = Vector::Zero(kMaxProfile);  // F at each bin's end; the first profile_size_ are used
   Index profile_size_ = 0;
   Scalar paw_offset_;

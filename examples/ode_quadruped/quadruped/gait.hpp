@@ -37,8 +37,10 @@ struct GaitSettings {
   /// the obstacle's far edge. 0 releases it at the CPG's touchdown.
   double reflex_hip_hold = 0.3;
   /// h of hurdle::StepOverReflex::Params::arming_hysteresis, stride lengths;
-  /// 0 is the dissertation's fixed arming bound k L.
-  double reflex_hysteresis = 0.0;
+  /// 0 is the dissertation's fixed arming bound k L. 0.2 keeps an approach
+  /// that lifted off too close on that side while learning moves it out
+  /// (docs/learning.md §23).
+  double reflex_hysteresis = 0.2;
   /// The reflex swing's hip amplitude is A + k_rs, whatever the stride
   /// modulation k_bl bl (hurdle::Controller::Params::reflex_ignores_modulation).
   bool reflex_ignores_modulation = true;
