@@ -7,7 +7,10 @@ bin=${1:?usage: $0 path/to/hurdle_quadruped}
 here=$(cd "$(dirname "$0")" && pwd)
 readme="$here/../README.md"
 # The campaigns the table shows, newest configuration first.
-campaigns="effective-strides-seeds-1-5 effective-strides-seeds-6-20 effective-strides-wide-20-seeds aibo-effective-strides-10-seeds
+campaigns="arming-hysteresis-20-seeds arming-hysteresis-wide-20-seeds arming-hysteresis-aibo-10-seeds arming-hysteresis-newton-10-seeds
+arming-hysteresis-nlms-10-seeds arming-hysteresis-rls-10-seeds arming-hysteresis-confidence-gain-10-seeds arming-hysteresis-detection-10-seeds
+arming-hysteresis-learn-two-10-seeds arming-hysteresis-learn-shift-10-seeds
+effective-strides-seeds-1-5 effective-strides-seeds-6-20 effective-strides-wide-20-seeds aibo-effective-strides-10-seeds
 effective-strides-newton-10-seeds effective-strides-nlms-10-seeds effective-strides-rls-10-seeds
 effective-strides-confidence-gain-10-seeds effective-strides-odometry-detection-10-seeds effective-strides-detection-10-seeds effective-strides-learn-two-10-seeds
 effective-strides-learn-shift-10-seeds learn-fixed-lift-off-seeds-1-5 learn-fixed-lift-off-seeds-6-20 learn-fixed-lift-off-wide-20-seeds detection-lift-off-10-seeds
