@@ -198,6 +198,7 @@ TEST_CASE("The reflex can arm from the robot's own detections - without a distan
   Controller<>::Params p = loop_params();
   p.reflex_trigger = ReflexTrigger::detection;
   hurdle_test::KinematicRobot robot;
+  robot.rays_meet_face = true;
   // Ray i meets the ground a_i = 6.8 + 3.3 i cm ahead of the paw (the
   // sensors' origin: b = 0) at a slant of hypot(a_i, h) m, read as 1000 per m.
   p.obstacle.reach.resize(10);
@@ -208,11 +209,11 @@ TEST_CASE("The reflex can arm from the robot's own detections - without a distan
   Controller<> c(p);
   Loop loop(c, robot);
   loop.walk(40.0);
-  // The robot's rays read the obstacle's top, (1 - 0.03 / 0.164) of the way to
-  // the ground point: its distance is read short, never long, so the reflex
-  // arms no earlier than the dissertation's rule would from the true
-  // distance: the lift-off is within k L = 1.3 L of the obstacle, and
-  // before the paw reaches it.
+  // Each ray first reads the obstacle's face at its own distance, then its
+  // top beyond it; the tracker takes each ray's first detection, so the
+  // reflex arms as the dissertation's rule would from the true distance:
+  // the lift-off is within k L = 1.3 L of the obstacle, and before the paw
+  // reaches it.
   const Scalar k_L = p.reflex.distance_factor * robot.stride_at_base_amplitude;
   int fired = 0;
   for (int t = 0; t < 5; ++t) {

@@ -27,6 +27,11 @@ struct KinematicRobot {
   Scalar obstacle_height = 0.03;
   Scalar obstacle_depth = 0.02;
   Scalar noise = 0.01;  ///< relative range noise
+  /// false: a ray whose ground point lies on the obstacle reads its top, at
+  /// (1 - h / H) of its ground range. true: the rays meet a box, as in the
+  /// ODE example: its face from the moment it is nearer than the ground
+  /// point (read at the face's own distance), then its top.
+  bool rays_meet_face = false;
 
   // State.
   Scalar body_x = 0.0;        ///< hip of the right fore leg
@@ -64,8 +69,16 @@ struct KinematicRobot {
       const Scalar ground_point = body_x + ahead;
       const Scalar slant = std::hypot(ahead, sensor_height) * (1.0 + pitch * static_cast<Scalar>(i + 1) / 10.0);
       Scalar distance = slant;
-      if (obstacle && ground_point >= obstacle_x && ground_point <= obstacle_x + obstacle_depth) {
-        distance = slant * (sensor_height - obstacle_height) / sensor_height;
+      const Scalar to_top = (sensor_height - obstacle_height) / sensor_height;  // of the way to the ground point
+      if (obstacle && rays_meet_face) {
+        const Scalar face = obstacle_x - body_x;  // ahead of the sensors
+        if (face >= ahead * to_top && face <= ahead) {
+          distance = slant * face / ahead;
+        } else if (face < ahead * to_top && face + obstacle_depth >= ahead * to_top) {
+          distance = slant * to_top;
+        }
+      } else if (obstacle && ground_point >= obstacle_x && ground_point <= obstacle_x + obstacle_depth) {
+        distance = slant * to_top;
       }
       out(i) = 1000.0 * distance * (1.0 + noise * gauss(rng));
     }
