@@ -93,8 +93,8 @@ class ObstacleTracker {
   ObstacleTracker(Index sensors, const Params& params)
       : p_(params),
         range_sum_(Vector::Zero(sensors)),
-        sensor_detections_(Vector::Zero(sensors)),
-        candidate_sensor_detections_(Vector::Zero(sensors)),
+        track_{0, 0, 0, Vector::Zero(sensors)},
+        candidate_{0, 0, 0, Vector::Zero(sensors)},
         paw_offset_(params.paw_offset) {
     check_params(p_, "hurdle::ObstacleTracker");
     detail::require(p_.reach.size() == 0 || p_.reach.size() == sensors, "hurdle::ObstacleTracker", "reach.size()",
@@ -115,7 +115,7 @@ class ObstacleTracker {
       const Scalar walked = progress * stride_length;
       if (!(walked_ + walked < kMaxWalked)) return Status::non_finite;
       walked_ += walked;
-      variance_ += p_.drift * walked;
+      track_.variance += p_.drift * walked;
       if (known() && distance() < -stride_length) forget();
     }
     last_phase_ = phase;
@@ -156,13 +156,13 @@ class ObstacleTracker {
 
   /// Stepping paw to the obstacle, in the stride length's unit; NaN if unknown.
   Scalar distance() const noexcept {
-    return known() ? position_ - walked_ + paw_offset_ : std::numeric_limits<Scalar>::quiet_NaN();
+    return known() ? track_.position - walked_ + paw_offset_ : std::numeric_limits<Scalar>::quiet_NaN();
   }
   /// Consistent detections since the current obstacle was first seen (whether or not they moved p).
-  Index detections() const noexcept { return detections_; }
+  Index detections() const noexcept { return track_.detections; }
   /// The position's standard deviation, NaN if nothing is tracked.
   Scalar deviation() const noexcept {
-    return detections_ > 0 ? std::sqrt(variance_) : std::numeric_limits<Scalar>::quiet_NaN();
+    return track_.detections > 0 ? std::sqrt(track_.variance) : std::numeric_limits<Scalar>::quiet_NaN();
   }
 
   /// The share of a stride walked by the end of each of m equal phase bins:
@@ -200,11 +200,11 @@ class ObstacleTracker {
 
   /// Forgets the obstacle (e.g. when the caller knows it was removed).
   void forget() noexcept {
-    detections_ = 0;
-    variance_ = 0;
-    candidate_detections_ = 0;
-    sensor_detections_.setZero();
-    candidate_sensor_detections_.setZero();
+    track_.detections = 0;
+    track_.variance = 0;
+    track_.sensor_detections.setZero();
+    candidate_.detections = 0;
+    candidate_.sensor_detections.setZero();
   }
 
   const Params& params() const noexcept { return p_; }
@@ -219,19 +219,26 @@ class ObstacleTracker {
   }
 
  private:
+  struct Track {
+    Scalar position;           // p, in walked-distance coordinates
+    Scalar variance;
+    Index detections;          // consistent detections, fused or only counted
+    Vector sensor_detections;  // the same per sensor
+  };
+
   template <class Self, class V>
   static void visit_impl(Self& self, V& v) {
     v("walked", self.walked_);
     v("last_phase", self.last_phase_);
-    v("position", self.position_);
-    v("variance", self.variance_, StateRule::non_negative);
-    v("detections", self.detections_, StateRule::count);
+    v("position", self.track_.position);
+    v("variance", self.track_.variance, StateRule::non_negative);
+    v("detections", self.track_.detections, StateRule::count);
     v("paw_offset", self.paw_offset_);
-    v("candidate_position", self.candidate_position_);
-    v("candidate_variance", self.candidate_variance_, StateRule::non_negative);
-    v("candidate_detections", self.candidate_detections_, StateRule::count);
-    v("sensor_detections", self.sensor_detections_, StateRule::count);
-    v("candidate_sensor_detections", self.candidate_sensor_detections_, StateRule::count);
+    v("candidate_position", self.candidate_.position);
+    v("candidate_variance", self.candidate_.variance, StateRule::non_negative);
+    v("candidate_detections", self.candidate_.detections, StateRule::count);
+    v("sensor_detections", self.track_.sensor_detections, StateRule::count);
+    v("candidate_sensor_detections", self.candidate_.sensor_detections, StateRule::count);
     v("profile", self.profile_);
     v("profile_size", self.profile_size_, StateRule::count);
     v("range_sum", self.range_sum_);
@@ -239,7 +246,7 @@ class ObstacleTracker {
     v("range_count", self.range_count_, StateRule::count);
   }
 
-  bool known() const noexcept { return detections_ >= p_.min_detections; }
+  bool known() const noexcept { return track_.detections >= p_.min_detections; }
 
   template <class Segment>
   static bool is_profile(const Segment& f) noexcept {
@@ -259,59 +266,38 @@ class ObstacleTracker {
     return before + (at - static_cast<Scalar>(k)) * (profile_(k) - before);
   }
 
-  bool within_gate(Scalar position, Scalar variance, Scalar z, Scalar r) const noexcept {
-    return std::abs(z - position) <= p_.gate * std::sqrt(variance + r);
-  }
-
-  // One step of the Kalman filter of a target at rest; false if z is outside the gate.
-  bool fuse(Scalar& position, Scalar& variance, Index& count, Scalar z, Scalar r) const noexcept {
-    if (count == 0) {
-      position = z, variance = r, count = 1;
-      return true;
+  // Takes detection z (variance r) of sensor i into t if t is empty or z is
+  // within its gate: one step of the Kalman filter of a target at rest, or,
+  // under first_detection_per_sensor for a sensor t has measured already
+  // (its view of the obstacle's top), a count toward min_detections only.
+  bool take(Track& t, Scalar z, Scalar r, Index i) const noexcept {
+    if (t.detections == 0) {
+      t.position = z, t.variance = r;
+      t.sensor_detections.setZero();
+    } else if (std::abs(z - t.position) > p_.gate * std::sqrt(t.variance + r)) {
+      return false;
+    } else if (!(p_.first_detection_per_sensor && t.sensor_detections(i) > 0)) {
+      const Scalar k = t.variance / (t.variance + r);
+      t.position += k * (z - t.position);
+      t.variance *= 1 - k;
     }
-    if (!within_gate(position, variance, z, r)) return false;
-    const Scalar k = variance / (variance + r);
-    position += k * (z - position);
-    variance *= 1 - k;
-    ++count;
+    ++t.detections;
+    t.sensor_detections(i) += 1;
     return true;
-  }
-
-  // A sensor's detection consistent with a track it has already been measured
-  // in is its view of the obstacle's top: it confirms the track (counted
-  // toward min_detections) but does not move its position.
-  bool seen_before(Index count, const Vector& sensor_counts, Index i) const noexcept {
-    return p_.first_detection_per_sensor && count > 0 && sensor_counts(i) > 0;
   }
 
   void measure(Scalar z, Scalar ahead, Index i) noexcept {
     const Scalar sd = p_.relative_noise * ahead;
     const Scalar r = sd * sd + p_.noise_floor * p_.noise_floor;
-    if (seen_before(detections_, sensor_detections_, i) && within_gate(position_, variance_, z, r)) {
-      sensor_detections_(i) += 1;
-      ++detections_;
-      return;
+    if (take(track_, z, r, i)) return;
+    if (!take(candidate_, z, r, i)) {
+      candidate_.detections = 0;  // inconsistent with both: a candidate of its own
+      (void)take(candidate_, z, r, i);
     }
-    if (fuse(position_, variance_, detections_, z, r)) {
-      sensor_detections_(i) += 1;
-      return;
-    }
-    if (seen_before(candidate_detections_, candidate_sensor_detections_, i) &&
-        within_gate(candidate_position_, candidate_variance_, z, r)) {
-      candidate_sensor_detections_(i) += 1;
-      ++candidate_detections_;
-    } else if (fuse(candidate_position_, candidate_variance_, candidate_detections_, z, r)) {
-      candidate_sensor_detections_(i) += 1;
-    } else {
-      candidate_position_ = z, candidate_variance_ = r, candidate_detections_ = 1;
-      candidate_sensor_detections_.setZero();
-      candidate_sensor_detections_(i) = 1;
-    }
-    if (candidate_detections_ >= p_.min_detections || !known()) {
-      position_ = candidate_position_, variance_ = candidate_variance_, detections_ = candidate_detections_;
-      sensor_detections_ = candidate_sensor_detections_;
-      candidate_detections_ = 0;
-      candidate_sensor_detections_.setZero();
+    if (candidate_.detections >= p_.min_detections || !known()) {
+      track_ = candidate_;  // same sizes: no allocation
+      candidate_.detections = 0;
+      candidate_.sensor_detections.setZero();
     }
   }
 
@@ -321,14 +307,8 @@ class ObstacleTracker {
   Index range_count_ = 0;
   Scalar walked_ = 0;          // s
   Scalar last_phase_ = -1;     // -1: not yet advanced
-  Scalar position_ = 0;        // p, in walked-distance coordinates
-  Scalar variance_ = 0;
-  Index detections_ = 0;
-  Scalar candidate_position_ = 0;  // an inconsistent detection's own track
-  Scalar candidate_variance_ = 0;
-  Index candidate_detections_ = 0;
-  Vector sensor_detections_;            // per sensor, its detections in the track (fused or not)
-  Vector candidate_sensor_detections_;  // and in the candidate's
+  Track track_;      // the obstacle
+  Track candidate_;  // an inconsistent detection's own track
   Vector profile_ = Vector::Zero(kMaxProfile);  // F at each bin's end; the first profile_size_ are used
   Index profile_size_ = 0;
   Scalar paw_offset_;
