@@ -805,6 +805,25 @@ TEST_CASE("ObstacleTracker: a sensor's later detections of the obstacle (its top
   }
 }
 
+TEST_CASE("ObstacleTracker: a detection inconsistent with the track and its candidate starts a new candidate",
+          "[controller][tracker]") {
+  ObstacleTracker::Params p = tracker_params();
+  p.min_detections = 2;
+  ObstacleTracker t(3, p);
+  REQUIRE(t.advance(0.0, 0.07) == Status::ok);
+  phase(t, (Vector(3) << 150, 75, 0).finished(), (Vector(3) << -1, -1, 0).finished());  // 0.15 m twice: known
+  REQUIRE(t.distance() == hurdle_test::Approx(0.18).margin(1e-12));
+  phase(t, (Vector(3) << 400, 0, 0).finished(), (Vector(3) << -1, 0, 0).finished());  // a candidate at 0.40 m
+  CHECK(t.distance() == hurdle_test::Approx(0.18).margin(1e-12));
+  // 0.60 m fits neither: it replaces the candidate, and its second sighting
+  // (another sensor, 0.002 x 300) confirms it as the obstacle.
+  phase(t, (Vector(3) << 600, 0, 0).finished(), (Vector(3) << -1, 0, 0).finished());
+  CHECK(t.distance() == hurdle_test::Approx(0.18).margin(1e-12));
+  phase(t, (Vector(3) << 0, 300, 0).finished(), (Vector(3) << 0, -1, 0).finished());
+  CHECK(t.detections() == 2);
+  CHECK(t.distance() == hurdle_test::Approx(0.63).margin(1e-12));
+}
+
 TEST_CASE("ObstacleTracker: bad input is refused with nothing changed", "[controller][tracker]") {
   ObstacleTracker t(3, tracker_params());
   REQUIRE(t.advance(0.0, 0.07) == Status::ok);
