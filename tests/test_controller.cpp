@@ -641,6 +641,23 @@ TEST_CASE("with fake policies: each completed phase's signed detections reach th
   CHECK(c.detection().predictor().learned == completed);
 }
 
+TEST_CASE("set_gait tells the rate schedule of a new target gait only", "[controller][gait]") {
+  Faked c(faked_params());
+  const int& changes = c.detection().rate().gait_changes;
+  CHECK(c.set_gait(Gait::walk()) == Status::ok);  // the CPG's default: no change
+  CHECK(changes == 0);
+  CHECK(c.set_gait(Gait::trot()) == Status::ok);
+  CHECK(changes == 1);
+  CHECK(c.cpg().target_gait() == Gait::trot());
+  CHECK(c.set_gait(Gait::trot()) == Status::ok);
+  CHECK(changes == 1);
+  CHECK(c.set_gait(Gait{1.5, 0.5}) == Status::bad_value);  // duty factor outside (0, 1): refused
+  CHECK(changes == 1);
+  CHECK(c.cpg().target_gait() == Gait::trot());
+  CHECK(c.set_gait(Gait::walk()) == Status::ok);
+  CHECK(changes == 2);
+}
+
 TEST_CASE("with fake policies: a bad sample is counted once and reaches no layer but the CPG", "[controller]") {
   Faked c(faked_params());
   Vector f = Vector::Zero(2), q = Vector::Zero(8);

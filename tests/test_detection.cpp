@@ -51,7 +51,7 @@ constexpr Scalar kReadaptedLevel = 0.02;  // 2 % of range: about 4x the noise fl
 
 template <class P, class R, class G>
 Outcome run(typename P::Params pp, typename R::Params rp, typename G::Params gp = {}, unsigned seed = 1,
-            Scalar noise = 0.01) {
+            Scalar noise = 0.01, bool announce_change = false) {
   hurdle_test::SyntheticStride signal;
   signal.spike_strides = {kFirstSpike, kSecondSpike};
   signal.change_stride = kChange;
@@ -70,6 +70,8 @@ Outcome run(typename P::Params pp, typename R::Params rp, typename G::Params gp 
   std::vector<Index> cell_detections(shape.cells(), 0);
   Outcome out;
   signal.generate(kStrides, [&](const hurdle_test::PhaseSample& s) {
+    // As a controller's set_gait does, before the new gait's first phase.
+    if (announce_change && s.stride == kChange && s.phase == 0) stage.gait_changed();
     REQUIRE(stage.update(s.phase, s.inputs, s.ranges) == DetectionStatus::ok);
     const Index ns = shape.sensors;
     stride_error[s.stride] += stage.errors().segment(s.phase * ns, ns).cwiseAbs().sum() / static_cast<Scalar>(shape.cells());
@@ -182,6 +184,37 @@ TEST_CASE("After a gait change the confidence rate readapts within 12 strides - 
   CHECK(newton.readapt_strides >= 0);
   CHECK(newton.readapt_strides <= 20);
   for (const Outcome* o : {&nlms, &rls, &newton}) CHECK(o->absorbed < 0.1);
+}
+
+TEST_CASE("An announced gait change restarts the confidence: the rate readapts nearly as fast as static eta",
+          "[detection][scenario][readapt][gait]") {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const Outcome silent = run<Lms, ConfidenceRate, GaussianGain>(lms_rate(1.25), {}, {}, seed);
+    const Outcome announced = run<Lms, ConfidenceRate, GaussianGain>(lms_rate(1.25), {}, {}, seed, 0.01, true);
+    const Outcome fast = run<Lms, ConstantRate, GaussianGain>(lms_rate(1.25), {}, {}, seed);
+    if (seed == 1) {
+      report("LMS confidence rate, change unannounced", silent);
+      report("LMS confidence rate, change announced", announced);
+      report("LMS static eta", fast);
+    }
+    // beta = 0 at the change gives mu = eta; Eq. 3.18 then rebuilds beta
+    // by alpha2 = 0.2 an iteration (mu 0.8 eta, ~0.67 eta, ...): slower
+    // than eta throughout, but faster than the unannounced rate, which
+    // stays under ~0.6 eta (beta* >= 0.4 for e <= 0.2).
+    REQUIRE(announced.readapt_strides >= 0);
+    REQUIRE(fast.readapt_strides >= 0);
+    CHECK(announced.readapt_strides >= fast.readapt_strides);
+    CHECK(announced.readapt_strides < silent.readapt_strides);
+    // Before the change it is the same stage: the spikes are not absorbed.
+    CHECK(announced.absorbed == silent.absorbed);
+  }
+  // The confidence gain reads beta: F = beta - 1/2 = -1/2 at the change,
+  // so its gains fall at once and fewer errors pass than unannounced.
+  const Outcome confidence = run<Lms, ConfidenceRate, ConfidenceGain>(lms_rate(1.25), {});
+  const Outcome confidence_announced =
+      run<Lms, ConfidenceRate, ConfidenceGain>(lms_rate(1.25), {}, {}, 1, 0.01, true);
+  report("Confidence gain, change announced", confidence_announced);
+  CHECK(confidence_announced.detections_after_change * 2 < confidence.detections_after_change);
 }
 
 TEST_CASE("The Gaussian gain silences a gait change after one activation - the confidence gain lets several through",

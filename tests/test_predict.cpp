@@ -403,6 +403,45 @@ TEST_CASE("Confidence starts at 0 - so the first rate is eta - and one spike bar
   CHECK(rate.confidence()(0) == Approx(0.8 * (1 - 0.068) * (1 - 0.068) * before + 0.2 * eps).epsilon(1e-12));
 }
 
+TEST_CASE("A gait change keeps kept_at_gait_change of beta: at 0 the next rate is eta (Eq. 3.17)",
+          "[predict][rate][gait]") {
+  const GridShape shape{2, 1, 1};
+  Vector d(2), mu(2);
+  d << 0.01, 0.05;
+  auto learned = [&](Scalar kept) {
+    ConfidenceRate::Params params;
+    params.kept_at_gait_change = kept;
+    ConfidenceRate rate(shape, params);
+    for (int n = 0; n < 100; ++n) REQUIRE(hurdle_test::ok(rate.update(0, d, 0.4, mu)));
+    return rate;
+  };
+  ConfidenceRate unchanged = learned(1.0);
+  const Vector before = unchanged.confidence();
+  // After 100 iterations beta is near its fixed point (0.926 and 0.72): well above 0.
+  REQUIRE(before.minCoeff() > 0.5);
+
+  ConfidenceRate restarted = learned(0.0);  // the default
+  CHECK(ConfidenceRate::Params{}.kept_at_gait_change == 0.0);
+  restarted.gait_changed();
+  CHECK(restarted.confidence().isZero(0.0));
+  REQUIRE(hurdle_test::ok(restarted.update(0, d, 0.4, mu)));
+  CHECK(mu(0) == 0.4);  // eta (1 - 0)
+  CHECK(mu(1) == 0.4);
+  // Eq. 3.18 rebuilds beta from 0: alpha2 eps(101) after one iteration.
+  CHECK(restarted.confidence()(0) == Approx(0.2 * experience(101.0)).epsilon(1e-12));
+
+  ConfidenceRate halved = learned(0.5);
+  halved.gait_changed();
+  CHECK(halved.confidence()(0) == 0.5 * before(0));  // a halving is exact
+  REQUIRE(hurdle_test::ok(halved.update(0, d, 0.4, mu)));
+  CHECK(mu(1) == Approx(0.4 * (1.0 - 0.5 * before(1))).epsilon(1e-15));
+
+  unchanged.gait_changed();  // 1: the dissertation, beta untouched
+  CHECK(unchanged.confidence() == before);
+  STATIC_REQUIRE(rate_has_gait_changed_v<ConfidenceRate>);
+  STATIC_REQUIRE_FALSE(rate_has_gait_changed_v<ConstantRate>);
+}
+
 TEST_CASE("Invalid predictor and schedule parameters are rejected with their names", "[predict][config]") {
   const GridShape shape{2, 2, 2};
   auto message_of = [](auto&& make) -> std::string {

@@ -7,7 +7,11 @@
 
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "quadruped/robot_file.hpp"
 #include "quadruped/scenario.hpp"
@@ -241,6 +245,43 @@ TEST_CASE("learn-fixed: learned in at least 17 of 20 runs over a stride, 4 seeds
   CHECK(learned >= 17);
   REQUIRE(base_late > 0);  // there is something to learn from these starts
   CHECK(static_cast<double>(late) / late_trials <= 0.5 * static_cast<double>(base_late) / base_trials);
+}
+
+TEST_CASE("gait-switch: restarting the confidence at a gait change readapts LMS faster, 2 seeds",
+          "[sim][detection][gait]") {
+  // Strides to readapt after the trot and after the walk, LMS with the
+  // confidence rate. Restarted (the default), beta climbs from 0 by at most
+  // 0.2 + 0.8 beta an iteration (Eq. 3.18), so mu >= 0.5 eta for the first
+  // three strides: about half static eta's speed at worst. The
+  // dissertation's beta stays near its fixed point 0.4-0.6 (mu <= 0.6 eta)
+  // once the errors have filled Eq. 3.19's window, and starts at ~0.9.
+  // Strides to readapt per switch of each stage, from one run.
+  auto readapt = [](double kept, std::uint64_t seed) {
+    Options o = quiet_options();
+    o.scenario = "gait-switch";
+    o.seed = seed;
+    o.learner.kept_at_gait_change = kept;
+    std::ostringstream out, err;
+    const Outcome r = run_scenario(o, out, err);
+    const auto j = nlohmann::json::parse(r.json);
+    REQUIRE_FALSE(j.at("fell").get<bool>());
+    std::map<std::string, nlohmann::json> by_stage;
+    for (const auto& c : j.at("configs")) by_stage[c.at("name").get<std::string>()] = c.at("readapt_strides");
+    return by_stage;
+  };
+  for (const std::uint64_t seed : {1, 2}) {
+    auto with_restart = readapt(0.0, seed);
+    const auto restarted = with_restart["lms-adaptive"];
+    const auto fast = with_restart["lms-static"];
+    const auto dissertation = readapt(1.0, seed)["lms-adaptive"];
+    INFO("seed " << seed << ": restarted " << restarted << ", kept " << dissertation << ", static " << fast);
+    for (int s = 1; s <= 2; ++s) {  // the trot and the walk after it
+      REQUIRE(restarted[s].is_number());
+      REQUIRE(fast[s].is_number());
+      CHECK(restarted[s].get<int>() <= 2 * fast[s].get<int>() + 1);
+      CHECK((dissertation[s].is_null() || restarted[s].get<int>() < dissertation[s].get<int>()));
+    }
+  }
 }
 #endif
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "hurdle/cpg/concept.hpp"
 #include "hurdle/cpg/hopf_cpg.hpp"
@@ -396,8 +397,19 @@ class Controller {
   const Detection& detection() const noexcept { return detection_; }
   const Map& map() const noexcept { return map_; }
   const Cpg& cpg() const noexcept { return cpg_; }
-  /// For run-time gait and amplitude changes.
+  /// For run-time amplitude changes; a gait change goes through set_gait().
   Cpg& cpg() noexcept { return cpg_; }
+  /// Changes the CPG's gait (its set_gait) and, when the target gait is a
+  /// new one, tells the detection stage (DetectionStage::gait_changed):
+  /// its forward models were learned on the old gait. Only for a Cpg with
+  /// set_gait and target_gait (HopfCpg).
+  template <class C = Cpg>
+  [[nodiscard]] auto set_gait(const Gait& gait) noexcept -> decltype(std::declval<C&>().set_gait(gait)) {
+    const bool changed = cpg_.target_gait() != gait;
+    const Status status = cpg_.set_gait(gait);
+    if (status == Status::ok && changed) detection_.gait_changed();
+    return status;
+  }
   const StepOverReflex& reflex() const noexcept { return reflex_; }
   /// The detection trigger's estimate of the obstacle (distance() NaN if none).
   const ObstacleTracker& obstacle_tracker() const noexcept { return tracker_; }

@@ -174,6 +174,13 @@ class DetectionStage {
     return DetectionStatus::ok;
   }
 
+  /// The gait has changed: the rate schedule forgets what it learned of
+  /// the old gait's model (RateSchedule's optional gait_changed(); nothing
+  /// for a schedule without it). The models and the gains are kept.
+  void gait_changed() noexcept {
+    if constexpr (rate_has_gait_changed_v<Rate>) rate_.gait_changed();
+  }
+
   const GridShape& shape() const noexcept { return shape_; }
   const Params& params() const noexcept { return params_; }
   /// Per cell (flat index GridShape::cell), as of the cell's last update:

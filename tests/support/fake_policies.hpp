@@ -92,8 +92,11 @@ class FakeRate {
     return Status::ok;
   }
   const Vector& confidence() const noexcept { return confidence_; }
+  void gait_changed() noexcept { ++gait_changes; }
   template <class V>
   void visit_state(V&) const noexcept {}
+
+  int gait_changes = 0;  ///< calls of gait_changed()
 
  private:
   GridShape shape_;

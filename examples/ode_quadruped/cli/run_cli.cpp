@@ -188,6 +188,11 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
   app->add_option("--threshold", o.learner.threshold, "detection threshold (Eq. 3.21), normalised units")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));
+  app->add_option("--kept-at-gait-change", o.learner.kept_at_gait_change,
+                  "share of each cell's confidence beta kept when the gait changes: 0 restarts it, so the learning "
+                  "rate is eta at once (the library's default); 1 is the dissertation (docs/departures.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   app->add_flag("--no-learning{false}", o.learn, "baseline: record the touches' learning signals but do not learn (nor give lift-off signals)");
   app->add_option("--reflex-hip-hold", o.gait.reflex_hip_hold,
                   "s the reflex hip boost outlasts the CPG's touchdown (0: released at touchdown, the library's "

@@ -15,6 +15,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "quadruped/gait.hpp"
 #include "quadruped/sensors.hpp"
@@ -36,6 +37,9 @@ struct LearnerSettings {
   double threshold = 0.1;         ///< detection threshold th (Eq. 3.21), normalised units
   int warmup_iterations = 30;     ///< phase iterations before detections count
   bool nearer_only = true;        ///< only nearer-than-expected errors are detections
+  /// Share of the confidence beta kept when the gait changes (the library's
+  /// default; 1: the dissertation, docs/departures.md).
+  double kept_at_gait_change = hurdle::ConfidenceRate::Params{}.kept_at_gait_change;
   double reflex_cooldown = 2.0;   ///< s
   /// alpha_stm of (3.28): with the free norm below, the first signal's w is
   /// g alpha_stm c x_stm, and each later one scales it by about 1 +- g alpha_stm x_stm
@@ -92,6 +96,12 @@ Enum choice_of(const std::string& name, const char* option, std::initializer_lis
   throw std::invalid_argument("unknown " + std::string(option) + " '" + name + "' (" + valid + ")");
 }
 
+/// The example's share of beta kept at a gait change, for a schedule that has one.
+template <class RateParams>
+void set_kept_at_gait_change(RateParams& rate, const LearnerSettings& ls) {
+  if constexpr (std::is_same_v<RateParams, hurdle::ConfidenceRate::Params>) rate.kept_at_gait_change = ls.kept_at_gait_change;
+}
+
 /// Controller parameters for this robot.
 template <class Ctrl>
 typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerSettings& ls,
@@ -108,6 +118,7 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.detection.threshold = ls.threshold;
   p.detection.warmup_iterations = ls.warmup_iterations;
   p.detection.polarity = ls.nearer_only ? hurdle::Polarity::nearer : hurdle::Polarity::both;
+  set_kept_at_gait_change(p.detection.rate, ls);
   p.cpg = cpg_params(gait);
   p.reflex = reflex_params(gait, reflex_k, ls.reflex_cooldown);
   p.reflex_ignores_modulation = gait.reflex_ignores_modulation;

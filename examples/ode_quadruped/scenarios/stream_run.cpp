@@ -44,6 +44,7 @@ struct TypedStage : SideStage {
   const hurdle::Vector& detections() const override { return stage.detections(); }
   const hurdle::Vector& confidence() const override { return stage.confidence(); }
   const hurdle::Vector& gains() const override { return stage.gains(); }
+  void gait_changed() override { stage.gait_changed(); }
   Stage stage;
 };
 
@@ -65,6 +66,7 @@ std::unique_ptr<SideStage> make_stage(const hurdle::GridShape& shape, const Lear
   auto p = stage_params<typename S::Stage>(ls);
   p.predictor = pp;
   p.rate = rp;
+  set_kept_at_gait_change(p.rate, ls);
   auto s = std::make_unique<S>(shape, p);
   s->name = name;
   s->predictor = name.substr(0, name.find('-'));
@@ -274,7 +276,9 @@ StreamRun run_stream(const Options& o, const StreamPlan& plan, std::vector<std::
   auto on_new_stride = [&](int k) {
     if (plan.gait) {
       if (const char* g = plan.gait(k); g != nullptr && obs.gait != g) {
-        if (brain.inner().controller().cpg().set_gait(gait_named(g)) != hurdle::Status::ok) throw std::runtime_error("set_gait");
+        if (brain.inner().controller().set_gait(gait_named(g)) != hurdle::Status::ok) throw std::runtime_error("set_gait");
+        // The side stages are the controller's detection stage's peers.
+        for (auto& s : stages) s->gait_changed();
         obs.gait = g;
         run.switches.emplace_back(k, g);
         if (o.progress) err << "  stride " << k << ": gait -> " << g << "\n";

@@ -28,6 +28,7 @@ struct SideStage {
   virtual const hurdle::Vector& detections() const = 0;
   virtual const hurdle::Vector& confidence() const = 0;
   virtual const hurdle::Vector& gains() const = 0;
+  virtual void gait_changed() = 0;  ///< DetectionStage::gait_changed
   std::string name, predictor, schedule, gain;
 };
 

@@ -102,6 +102,10 @@ class ConfidenceRate {
     /// signal, 12 with N = 10) while one obstacle spike moves e by only 1/5
     /// of its size.
     Index window = 5;
+    /// The share of beta kept when the gait changes (gait_changed()): 0
+    /// restarts every cell's confidence, so mu = eta at once (docs/departures.md);
+    /// 1 is the dissertation, whose beta only follows the errors.
+    Scalar kept_at_gait_change = 0.0;
 
     template <class P, class V, detail::if_params<P, Params> = 0>
     friend void visit_params(P& p, V&& v) {
@@ -110,6 +114,9 @@ class ConfidenceRate {
         p.alpha1);
       v(ParamInfo{"alpha2", "alpha_2", "weight of the experience term of Eq. 3.18", "", Bounds::in(0, 1)}, p.alpha2);
       v(ParamInfo{"window", "N", "iterations averaged into e (Eq. 3.19)", "", Bounds::at_least(1)}, p.window);
+      v(ParamInfo{"kept_at_gait_change", "", "share of beta kept when the gait changes (1: the dissertation)", "",
+                  Bounds::in(0, 1)},
+        p.kept_at_gait_change);
     }
   };
 
@@ -156,6 +163,11 @@ class ConfidenceRate {
     beta = params_.alpha1 * (1.0 - e).square() * beta + params_.alpha2 * experience_at(iterations_(j));
     return Status::ok;
   }
+
+  /// The gait has changed: every cell's model was learned on the old one, so
+  /// beta <- kept_at_gait_change beta, and Eq. 3.18 rebuilds it from the new
+  /// gait's errors. The error window and the experience are kept.
+  void gait_changed() noexcept { confidence_ *= params_.kept_at_gait_change; }
 
   /// beta per cell, in [0, 1].
   const Vector& confidence() const noexcept { return confidence_; }

@@ -46,6 +46,10 @@ namespace hurdle {
 ///                             for a caller that made them against the same
 ///                             shape (DetectionStage); out-of-shape arguments
 ///                             are undefined behaviour there
+///   s.gait_changed()          optional (rate_has_gait_changed_v), noexcept:
+///                             the controller's gait has changed, so the
+///                             history the schedule keeps describes a model
+///                             of the old gait
 /// Models: ConstantRate, ConfidenceRate.
 template <class S, class = void>
 struct is_rate_schedule : std::false_type {};
@@ -75,6 +79,14 @@ struct rate_has_prechecked_update<S, std::void_t<decltype(std::declval<S&>().upd
                                          std::declval<VectorView>()))>> : std::true_type {};
 template <class S>
 inline constexpr bool rate_has_prechecked_update_v = rate_has_prechecked_update<S>::value;
+
+template <class S, class = void>
+struct rate_has_gait_changed : std::false_type {};
+template <class S>
+struct rate_has_gait_changed<S, std::void_t<decltype(std::declval<S&>().gait_changed())>>
+    : std::bool_constant<noexcept(std::declval<S&>().gait_changed())> {};
+template <class S>
+inline constexpr bool rate_has_gait_changed_v = rate_has_gait_changed<S>::value;
 
 /// S::has_confidence, true when S does not declare it.
 template <class S, class = void>
