@@ -641,9 +641,10 @@ TEST_CASE("with fake policies: each completed phase's signed detections reach th
   CHECK(c.detection().predictor().learned == completed);
 }
 
-TEST_CASE("set_gait tells the rate schedule of a new target gait only", "[controller][gait]") {
+TEST_CASE("set_gait tells the rate schedule and the gain rule of a new target gait only", "[controller][gait]") {
   Faked c(faked_params());
   const int& changes = c.detection().rate().gait_changes;
+  const int& gain_changes = c.detection().gain().gait_changes;
   CHECK(c.set_gait(Gait::walk()) == Status::ok);  // the CPG's default: no change
   CHECK(changes == 0);
   CHECK(c.set_gait(Gait::trot()) == Status::ok);
@@ -656,6 +657,7 @@ TEST_CASE("set_gait tells the rate schedule of a new target gait only", "[contro
   CHECK(c.cpg().target_gait() == Gait::trot());
   CHECK(c.set_gait(Gait::walk()) == Status::ok);
   CHECK(changes == 2);
+  CHECK(gain_changes == changes);
 }
 
 TEST_CASE("with fake policies: a bad sample is counted once and reaches no layer but the CPG", "[controller]") {

@@ -215,6 +215,14 @@ TEST_CASE("An announced gait change restarts the confidence: the rate readapts n
       run<Lms, ConfidenceRate, ConfidenceGain>(lms_rate(1.25), {}, {}, 1, 0.01, true);
   report("Confidence gain, change announced", confidence_announced);
   CHECK(confidence_announced.detections_after_change * 2 < confidence.detections_after_change);
+  // The Gaussian gain takes one step of F = -1/2 at the change: every g is
+  // 0.25, so a cell's first error under the new gait must exceed th / 0.25
+  // = 0.6 to pass, where unannounced each cell passes its first (98 cells).
+  const Outcome gaussian = run<Lms, ConfidenceRate, GaussianGain>(lms_rate(1.25), {});
+  const Outcome gaussian_announced = run<Lms, ConfidenceRate, GaussianGain>(lms_rate(1.25), {}, {}, 1, 0.01, true);
+  report("Gaussian gain, change announced", gaussian_announced);
+  CHECK(gaussian_announced.detections_after_change * 2 < gaussian.detections_after_change);
+  CHECK(gaussian_announced.spike_detections == 6);  // before the change: the same stage
 }
 
 TEST_CASE("The Gaussian gain silences a gait change after one activation - the confidence gain lets several through",

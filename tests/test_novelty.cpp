@@ -50,6 +50,24 @@ TEST_CASE("Gain update g += F g alpha is applied from the gains before it (Eq. 3
   CHECK(gain.gains()(2) == Approx(0.25).epsilon(1e-15));
 }
 
+TEST_CASE("A gait change is one Eq. 3.22 step with F = factor_at_gait_change in every cell", "[novelty][gaussian][gait]") {
+  GaussianGain::Params params;  // alpha_gf = 1.5, g0 = gf_max = 1
+  CHECK(params.factor_at_gait_change == -0.5);
+  params.bounds.min_gain = 0.1;
+  const GridShape shape{2, 2, 0};
+  GaussianGain gain(shape, params);
+  gain.gait_changed();
+  CHECK(gain.gains() == Vector::Constant(4, 0.25));  // 1 (1 - 1.5 / 2)
+  gain.gait_changed();
+  CHECK(gain.gains() == Vector::Constant(4, 0.1));  // 0.0625, floored at min_gain
+  params.factor_at_gait_change = 0.0;               // the dissertation: no step
+  GaussianGain unchanged(shape, params);
+  unchanged.gait_changed();
+  CHECK(unchanged.gains() == Vector::Constant(4, 1.0));
+  STATIC_REQUIRE(gain_has_gait_changed_v<GaussianGain>);
+  STATIC_REQUIRE_FALSE(gain_has_gait_changed_v<ConfidenceGain>);  // it reads beta, which the rate restarts
+}
+
 TEST_CASE("Gains stay in )0 - gf_max) under any error sequence", "[novelty]") {
   GaussianGain::Params gp;
   gp.bounds.rate = 1.9;

@@ -174,11 +174,12 @@ class DetectionStage {
     return DetectionStatus::ok;
   }
 
-  /// The gait has changed: the rate schedule forgets what it learned of
-  /// the old gait's model (RateSchedule's optional gait_changed(); nothing
-  /// for a schedule without it). The models and the gains are kept.
+  /// The gait has changed: the rate schedule and the gain rule discount
+  /// what they learned of the old gait's models (their optional
+  /// gait_changed(); nothing for a layer without it). The models are kept.
   void gait_changed() noexcept {
     if constexpr (rate_has_gait_changed_v<Rate>) rate_.gait_changed();
+    if constexpr (gain_has_gait_changed_v<Gain>) gain_.gait_changed();
   }
 
   const GridShape& shape() const noexcept { return shape_; }

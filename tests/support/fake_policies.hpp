@@ -114,6 +114,7 @@ class FakeGain {
     return beta.size() == shape_.sensors ? Status::ok : Status::bad_size;
   }
   const Vector& gains() const noexcept { return gains_; }
+  void gait_changed() noexcept { ++gait_changes; }
   template <class V>
   void visit_state(V& v) {
     v("gains", gains_, hurdle::StateRule::positive);
@@ -122,6 +123,8 @@ class FakeGain {
   void visit_state(V& v) const {
     v("gains", gains_, hurdle::StateRule::positive);
   }
+
+  int gait_changes = 0;  ///< calls of gait_changed()
 
  private:
   GridShape shape_;

@@ -193,6 +193,11 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
                   "rate is eta at once (the library's default); 1 is the dissertation (docs/departures.md)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  app->add_option("--factor-at-gait-change", o.learner.factor_at_gait_change,
+                  "F of the one gain step (Eq. 3.22) the Gaussian gain takes in every cell when the gait changes: "
+                  "-0.5, a surprise everywhere, is the library's default; 0 is none, the dissertation")
+      ->capture_default_str()
+      ->check(CLI::Range(-0.5, 0.5));
   app->add_flag("--no-learning{false}", o.learn, "baseline: record the touches' learning signals but do not learn (nor give lift-off signals)");
   app->add_option("--reflex-hip-hold", o.gait.reflex_hip_hold,
                   "s the reflex hip boost outlasts the CPG's touchdown (0: released at touchdown, the library's "

@@ -40,6 +40,9 @@ struct LearnerSettings {
   /// Share of the confidence beta kept when the gait changes (the library's
   /// default; 1: the dissertation, docs/departures.md).
   double kept_at_gait_change = hurdle::ConfidenceRate::Params{}.kept_at_gait_change;
+  /// F of the Gaussian gain's step when the gait changes (the library's
+  /// default; 0: none, the dissertation).
+  double factor_at_gait_change = hurdle::GaussianGain::Params{}.factor_at_gait_change;
   double reflex_cooldown = 2.0;   ///< s
   /// alpha_stm of (3.28): with the free norm below, the first signal's w is
   /// g alpha_stm c x_stm, and each later one scales it by about 1 +- g alpha_stm x_stm
@@ -96,10 +99,13 @@ Enum choice_of(const std::string& name, const char* option, std::initializer_lis
   throw std::invalid_argument("unknown " + std::string(option) + " '" + name + "' (" + valid + ")");
 }
 
-/// The example's share of beta kept at a gait change, for a schedule that has one.
-template <class RateParams>
-void set_kept_at_gait_change(RateParams& rate, const LearnerSettings& ls) {
-  if constexpr (std::is_same_v<RateParams, hurdle::ConfidenceRate::Params>) rate.kept_at_gait_change = ls.kept_at_gait_change;
+/// The example's response to a gait change, in the detection layers that have one.
+template <class StageParams>
+void set_gait_change(StageParams& p, const LearnerSettings& ls) {
+  if constexpr (std::is_same_v<decltype(p.rate), hurdle::ConfidenceRate::Params>)
+    p.rate.kept_at_gait_change = ls.kept_at_gait_change;
+  if constexpr (std::is_same_v<decltype(p.gain), hurdle::GaussianGain::Params>)
+    p.gain.factor_at_gait_change = ls.factor_at_gait_change;
 }
 
 /// Controller parameters for this robot.
@@ -118,7 +124,7 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.detection.threshold = ls.threshold;
   p.detection.warmup_iterations = ls.warmup_iterations;
   p.detection.polarity = ls.nearer_only ? hurdle::Polarity::nearer : hurdle::Polarity::both;
-  set_kept_at_gait_change(p.detection.rate, ls);
+  set_gait_change(p.detection, ls);
   p.cpg = cpg_params(gait);
   p.reflex = reflex_params(gait, reflex_k, ls.reflex_cooldown);
   p.reflex_ignores_modulation = gait.reflex_ignores_modulation;

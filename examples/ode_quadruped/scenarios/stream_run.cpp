@@ -66,7 +66,7 @@ std::unique_ptr<SideStage> make_stage(const hurdle::GridShape& shape, const Lear
   auto p = stage_params<typename S::Stage>(ls);
   p.predictor = pp;
   p.rate = rp;
-  set_kept_at_gait_change(p.rate, ls);
+  set_gait_change(p, ls);
   auto s = std::make_unique<S>(shape, p);
   s->name = name;
   s->predictor = name.substr(0, name.find('-'));

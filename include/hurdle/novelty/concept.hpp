@@ -44,6 +44,9 @@ namespace hurdle {
 ///                             for a caller that made them against the same
 ///                             shape (DetectionStage); out-of-shape arguments
 ///                             are undefined behaviour there
+///   g.gait_changed()          optional (gain_has_gait_changed_v), noexcept:
+///                             the controller's gait has changed, so each
+///                             cell's gain was earned by a model of the old gait
 /// The thresholded output (Eq. 3.21) is the detection stage's job: it uses
 /// the gains from before this update.
 /// Models: GaussianGain, ConfidenceGain.
@@ -75,6 +78,14 @@ struct gain_has_prechecked_update<G, std::void_t<decltype(std::declval<G&>().upd
     : std::true_type {};
 template <class G>
 inline constexpr bool gain_has_prechecked_update_v = gain_has_prechecked_update<G>::value;
+
+template <class G, class = void>
+struct gain_has_gait_changed : std::false_type {};
+template <class G>
+struct gain_has_gait_changed<G, std::void_t<decltype(std::declval<G&>().gait_changed())>>
+    : std::bool_constant<noexcept(std::declval<G&>().gait_changed())> {};
+template <class G>
+inline constexpr bool gain_has_gait_changed_v = gain_has_gait_changed<G>::value;
 
 /// G::needs_confidence, false when G does not declare it.
 template <class G, class = void>

@@ -27,6 +27,11 @@ class GaussianGain {
     GainBounds bounds;
     Scalar mean = 0.0;
     Scalar sigma = 0.1;
+    /// The F of the one Eq. 3.22 step every cell takes when the gait
+    /// changes (gait_changed()): -1/2, the F of an error far from mu, treats
+    /// the change as a surprise in every cell before its errors arrive; 0
+    /// is the dissertation, which has no such step (docs/departures.md).
+    Scalar factor_at_gait_change = -0.5;
 
     template <class P, class V, detail::if_params<P, Params> = 0>
     friend void visit_params(P& p, V&& v) {
@@ -34,6 +39,9 @@ class GaussianGain {
       v(ParamInfo{"mean", "mu", "the error the Gaussian favours (Eq. 3.23)", "normalised range", Bounds::any()},
         p.mean);
       v(ParamInfo{"sigma", "sigma", "the Gaussian's width (Eq. 3.23)", "normalised range", Bounds::above(0)}, p.sigma);
+      v(ParamInfo{"factor_at_gait_change", "F", "F of the Eq. 3.22 step taken when the gait changes (0: none)", "",
+                  Bounds::in(-0.5, 0.5)},
+        p.factor_at_gait_change);
     }
   };
 
@@ -87,6 +95,14 @@ class GaussianGain {
     g = (g >= params_.bounds.max_gain && x > kPositiveFactor)
             .select(g, detail::bounded_gain(g, detail::exp_of(x) - 0.5, params_.bounds));
     return Status::ok;
+  }
+
+  /// The gait has changed: one step of Eq. 3.22 with F = factor_at_gait_change
+  /// in every cell, g (1 + alpha_gf F) within the bounds.
+  void gait_changed() noexcept {
+    gains_.array() = detail::bounded_gain(gains_.array(),
+                                          Eigen::Array<Scalar, Eigen::Dynamic, 1>::Constant(gains_.size(), params_.factor_at_gait_change),
+                                          params_.bounds);
   }
 
   const Vector& gains() const noexcept { return gains_; }
