@@ -133,6 +133,8 @@ void run(const char* name, double noise, int seeds, Result& res) {
     const int strides = kWarmupStrides + kSteadyStrides + kAfterSwitchStrides;
     for (int s = 0; s < strides; ++s) {
       const bool switched = s >= kWarmupStrides + kSteadyStrides;
+      // As a controller's set_gait tells its stage (docs/learning.md §24).
+      if (s == kWarmupStrides + kSteadyStrides) stage.gait_changed();
       const Gait& g = switched ? kTrot : kWalk;
       const double a = 1.0 + 0.05 * gauss(rng);
       int j0 = -1;
