@@ -16,7 +16,7 @@ effective-strides-confidence-gain-10-seeds effective-strides-odometry-detection-
 effective-strides-learn-shift-10-seeds learn-fixed-lift-off-seeds-1-5 learn-fixed-lift-off-seeds-6-20 learn-fixed-lift-off-wide-20-seeds detection-lift-off-10-seeds
 learn-fixed-lift-off-newton-10-seeds learn-fixed-lift-off-nlms-10-seeds learn-fixed-lift-off-rls-10-seeds
 learn-fixed-lift-off-confidence-gain-hold-10-seeds learn-two-lift-off-10-seeds learn-shift-lift-off-10-seeds
-learn-many-7-lift-off-10-seeds learn-many-14-lift-off-10-seeds gait-switch-gait-change-10-seeds noise-gait-change-10-seeds noise-kept-1-10-seeds noise-70-10-seeds aibo-learn-fixed-10-seeds aibo-learn-fixed-10-seeds-no-learning
+learn-many-7-lift-off-10-seeds learn-many-14-lift-off-10-seeds gait-switch-gait-change-10-seeds noise-gait-change-10-seeds noise-rate-restart-only-10-seeds noise-dissertation-10-seeds noise-70-10-seeds aibo-learn-fixed-10-seeds aibo-learn-fixed-10-seeds-no-learning
 aibo-learn-fixed-reflex-0.8 aibo-learn-fixed-reflex-0.8-no-learning
 learn-fixed-solver-20-20-seeds learn-fixed-newton-10-seeds learn-fixed-nlms-10-seeds
 learn-fixed-rls-10-seeds learn-fixed-confidence-gain-10-seeds detection-tracker-20-seeds learn-fixed-wide-20-seeds
