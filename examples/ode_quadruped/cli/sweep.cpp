@@ -666,8 +666,10 @@ int table_main(int argc, char** argv) {
       build = b["git_commit"].get<std::string>().substr(0, 7) + (b.value("git_dirty", false) ? "+" : "");
       break;
     }
-    campaigns.push_back(
-        {dir.filename().empty() ? dir.parent_path().filename().string() : dir.filename().string(), s, build});
+    // The directory as given (e.g. band-screen/lms-5-seeds), without a trailing '/'.
+    fs::path name = dir.lexically_normal();
+    if (name.filename().empty()) name = name.parent_path();
+    campaigns.push_back({name.string(), s, build});
   }
   if (campaigns.empty()) throw bad("sweep table: no campaign directories given (sweep table DIR...)");
   std::cout << campaign::markdown_table(campaigns, per_point);

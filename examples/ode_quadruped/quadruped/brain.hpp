@@ -73,12 +73,13 @@ struct LearnerSettings {
   /// The sign a learning signal applies with: "touch" (Eq. 3.28) or "response" (hurdle::SignalSign).
   std::string signal_sign = "touch";
   /// hurdle::Controller::Params::lift_off_learning, its target and
-  /// tolerance (strides L: the Bioloid's clean window, 4-6.5 cm of a 6.8 cm
-  /// stride, docs/learning.md §3-4) and its largest strength, 2, which keeps
+  /// tolerance (strides of the gait in effect: 0.66-0.90, where the clean
+  /// windows of both robots under every modulation overlap, docs/learning.md
+  /// §21, §25) and its largest strength, 2, which keeps
   /// 1 - g alpha_stm x_stm >= 0 for memories up to 0.05 (docs/learning.md §17).
   bool lift_off_learning = true;
-  double lift_off_target = 0.77;
-  double lift_off_tolerance = 0.18;
+  double lift_off_target = 0.78;
+  double lift_off_tolerance = 0.12;
   /// hurdle::Controller::Params::lift_off_in_effective_strides: the one
   /// target serves both robots, whose clean windows move with the learned
   /// modulation in strides of the unmodulated gait (docs/learning.md §21).

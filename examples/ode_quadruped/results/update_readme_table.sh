@@ -7,7 +7,10 @@ bin=${1:?usage: $0 path/to/hurdle_quadruped}
 here=$(cd "$(dirname "$0")" && pwd)
 readme="$here/../README.md"
 # The campaigns the table shows, newest configuration first.
-campaigns="arming-hysteresis-20-seeds arming-hysteresis-wide-20-seeds arming-hysteresis-aibo-10-seeds arming-hysteresis-newton-10-seeds
+campaigns="band-screen/lms-5-seeds band-screen/lms-seeds-6-20 band-screen/wide-20-seeds band-screen/aibo-5-seeds band-screen/aibo-seeds-6-10
+band-screen/newton-10-seeds band-screen/nlms-10-seeds band-screen/rls-10-seeds band-screen/confidence-gain-10-seeds
+band-screen/detection-5-seeds band-screen/detection-seeds-6-10 band-screen/learn-two-10-seeds band-screen/learn-shift-10-seeds
+arming-hysteresis-20-seeds arming-hysteresis-wide-20-seeds arming-hysteresis-aibo-10-seeds arming-hysteresis-newton-10-seeds
 arming-hysteresis-nlms-10-seeds arming-hysteresis-rls-10-seeds arming-hysteresis-confidence-gain-10-seeds arming-hysteresis-detection-10-seeds
 arming-hysteresis-learn-two-10-seeds arming-hysteresis-learn-shift-10-seeds
 effective-strides-seeds-1-5 effective-strides-seeds-6-20 effective-strides-wide-20-seeds aibo-effective-strides-10-seeds
