@@ -5,6 +5,7 @@
 
 #include <string>
 #include <type_traits>
+#include <utility>
 
 #include "hurdle/state_rule.hpp"
 #include "hurdle/types.hpp"
@@ -62,6 +63,14 @@ struct is_noexcept_member<R (C::*)(A...) const noexcept> : std::true_type {};
 
 template <class T>
 inline constexpr bool is_noexcept_member_v = is_noexcept_member<T>::value;
+
+/// T has a noexcept gait_changed() (the optional hook of the RateSchedule
+/// and GainRule concepts).
+template <class T, class = void>
+struct has_gait_changed : std::false_type {};
+template <class T>
+struct has_gait_changed<T, std::void_t<decltype(std::declval<T&>().gait_changed())>>
+    : std::bool_constant<noexcept(std::declval<T&>().gait_changed())> {};
 
 /// The Status a policy call returns; ok for a user's policy whose call
 /// returns void (one that cannot fail, or checks nothing).

@@ -79,13 +79,8 @@ struct gain_has_prechecked_update<G, std::void_t<decltype(std::declval<G&>().upd
 template <class G>
 inline constexpr bool gain_has_prechecked_update_v = gain_has_prechecked_update<G>::value;
 
-template <class G, class = void>
-struct gain_has_gait_changed : std::false_type {};
 template <class G>
-struct gain_has_gait_changed<G, std::void_t<decltype(std::declval<G&>().gait_changed())>>
-    : std::bool_constant<noexcept(std::declval<G&>().gait_changed())> {};
-template <class G>
-inline constexpr bool gain_has_gait_changed_v = gain_has_gait_changed<G>::value;
+inline constexpr bool gain_has_gait_changed_v = detail::has_gait_changed<G>::value;
 
 /// G::needs_confidence, false when G does not declare it.
 template <class G, class = void>

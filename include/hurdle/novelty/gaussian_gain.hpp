@@ -100,9 +100,9 @@ class GaussianGain {
   /// The gait has changed: one step of Eq. 3.22 with F = factor_at_gait_change
   /// in every cell, g (1 + alpha_gf F) within the bounds.
   void gait_changed() noexcept {
-    gains_.array() = detail::bounded_gain(gains_.array(),
-                                          Eigen::Array<Scalar, Eigen::Dynamic, 1>::Constant(gains_.size(), params_.factor_at_gait_change),
-                                          params_.bounds);
+    using Factors = Eigen::Array<Scalar, Eigen::Dynamic, 1>;
+    const auto factor = Factors::Constant(gains_.size(), params_.factor_at_gait_change);
+    gains_.array() = detail::bounded_gain(gains_.array(), factor, params_.bounds);
   }
 
   const Vector& gains() const noexcept { return gains_; }

@@ -80,13 +80,8 @@ struct rate_has_prechecked_update<S, std::void_t<decltype(std::declval<S&>().upd
 template <class S>
 inline constexpr bool rate_has_prechecked_update_v = rate_has_prechecked_update<S>::value;
 
-template <class S, class = void>
-struct rate_has_gait_changed : std::false_type {};
 template <class S>
-struct rate_has_gait_changed<S, std::void_t<decltype(std::declval<S&>().gait_changed())>>
-    : std::bool_constant<noexcept(std::declval<S&>().gait_changed())> {};
-template <class S>
-inline constexpr bool rate_has_gait_changed_v = rate_has_gait_changed<S>::value;
+inline constexpr bool rate_has_gait_changed_v = detail::has_gait_changed<S>::value;
 
 /// S::has_confidence, true when S does not declare it.
 template <class S, class = void>
