@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "support/baseline.hpp"
@@ -90,6 +91,33 @@ std::string compare_with_baseline(const GridShape& shape) {
   return line;
 }
 
+/// The share of cells whose Gaussian F (its exp) the stage evaluates over the
+/// pool after the warm-up, as the timed loop meets them; 1 for other gains.
+template <class P, class R, class G>
+double exp_share(const GridShape& shape) {
+  if constexpr (!std::is_same_v<G, hurdle::GaussianGain>) {
+    return 1.0;
+  } else {
+    const PhaseRecords pool(shape, kPoolStrides);
+    DetectionStage<P, R, G> stage(shape, {});
+    const Scalar gf_max = stage.params().gain.bounds.max_gain;
+    long cells = 0, evaluated = 0;
+    for (Index k = 0; k < (kWarmupStrides + kPoolStrides) * shape.phases; ++k) {
+      const Index m = k % pool.size();
+      const Index j = pool.phase(m);
+      const hurdle::Vector before = stage.gains().segment(j * shape.sensors, shape.sensors);
+      (void)stage.update(j, pool.inputs.col(m), pool.ranges.col(m));
+      if (k < kWarmupStrides * shape.phases) continue;
+      for (Index i = 0; i < shape.sensors; ++i) {
+        const Scalar x = stage.gain().exponent_of(stage.errors().segment(j * shape.sensors + i, 1).array())(0);
+        ++cells;
+        evaluated += before(i) >= gf_max && x > hurdle::GaussianGain::kPositiveFactor ? 0 : 1;
+      }
+    }
+    return static_cast<double>(evaluated) / static_cast<double>(cells);
+  }
+}
+
 /// Registers phase/{hurdle,naive}/<P>/<R>/<G>/<size>, hurdle and naive next to
 /// each other so their ratio is measured close in time.
 template <class P, class R, class G>
@@ -97,7 +125,7 @@ void register_combination() {
   const std::string combo = std::string(P::name) + "/" + R::name + "/" + G::name;
   for (const BenchSize& size : kBenchSizes) {
     const FlopShape f{static_cast<double>(size.shape.sensors), static_cast<double>(size.shape.inputs()),
-                      static_cast<double>(hurdle::ConfidenceRate::Params{}.window)};
+                      static_cast<double>(hurdle::ConfidenceRate::Params{}.window), exp_share<P, R, G>(size.shape)};
     const double flops = phase_update_flops<P, R, G>(f);
     const GridShape shape = size.shape;
     benchmark::RegisterBenchmark(("phase/hurdle/" + combo + "/" + size.name).c_str(),

@@ -22,7 +22,7 @@
 /// | ConstantRate: scale eta                  | 1                                       |
 /// | ConfidenceRate: mu = eta (1 - beta)      | 2 s                                     |
 /// |   e = mean of N |d| (colwise sum, / N)   | s (N - 1) + s                           |
-/// |   eps(n) = exp(-0.1 exp(-(n/5 - 10)))    | 4 + 2 exp                               |
+/// |   eps(n) of Eq. 3.20, from a table        | 0 (a load)                              |
 /// |   beta = a1 (1 - e)^2 beta + a2 eps      | 5 s + 1                                 |
 /// | Lms learn: mu .* d, W_j += u step^T      | s + 2 n s                               |
 /// | Nlms learn: + ||u||^2, eps +, / denom    | s + 2 n s + (2n - 1) + 1 + s            |
@@ -41,8 +41,9 @@
 /// |   k = g / (lambda + u.g)                 | 2n + n                                  |
 /// |   W_j += k d^T                           | 2 n s                                   |
 /// |   regulariser                            | 6 + n (n + 1) + n                       |
-/// | GaussianGain: (d - m)^2 (-1/2s^2), exp,  | 2 + s (3 + exp + 1)                     |
-/// |   - 1/2; g (1 + rate F)                  | + 3 s                                   |
+/// | GaussianGain: x = (d - m)^2 (-1/2s^2)    | 2 + 3 s                                 |
+/// |   exp(x) - 1/2, g (1 + rate F), where    | + a s (exp + 1 + 3), a the share of     |
+/// |   g < gf_max or F <= 0 (else g is kept)  |   such cells (FlopShape::exp_share)     |
 /// | ConfidenceGain: beta - 1/2, g(1 + r F)   | 4 s                                     |
 #pragma once
 
@@ -62,6 +63,9 @@ struct FlopShape {
   double s;  ///< sensors
   double n;  ///< inputs, n_f + 1
   double window;
+  /// The share of cells whose Gaussian F is evaluated; the others sit at
+  /// gf_max with F > 0 and keep g without an exp (GaussianGain::update).
+  double exp_share = 1.0;
 };
 
 template <class P>
@@ -95,14 +99,14 @@ inline double rate_flops<hurdle::ConstantRate>(const FlopShape&) {
 }
 template <>
 inline double rate_flops<hurdle::ConfidenceRate>(const FlopShape& f) {
-  return 2 * f.s + (f.s * (f.window - 1) + f.s) + (4 + 2 * kExpFlops) + (5 * f.s + 1);
+  return 2 * f.s + (f.s * (f.window - 1) + f.s) + (5 * f.s + 1);
 }
 
 template <class G>
 double gain_flops(const FlopShape& f);
 template <>
 inline double gain_flops<hurdle::GaussianGain>(const FlopShape& f) {
-  return 2 + f.s * (3 + kExpFlops + 1) + 3 * f.s;
+  return 2 + 3 * f.s + f.exp_share * f.s * (kExpFlops + 1 + 3);
 }
 template <>
 inline double gain_flops<hurdle::ConfidenceGain>(const FlopShape& f) {
