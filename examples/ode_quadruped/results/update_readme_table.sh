@@ -10,7 +10,7 @@ readme="$here/../README.md"
 campaigns="band-screen/lms-5-seeds band-screen/lms-seeds-6-20 band-screen/wide-20-seeds band-screen/aibo-5-seeds band-screen/aibo-seeds-6-10
 band-screen/newton-10-seeds band-screen/nlms-10-seeds band-screen/rls-10-seeds band-screen/confidence-gain-10-seeds
 band-screen/detection-5-seeds band-screen/detection-seeds-6-10 band-screen/learn-two-10-seeds band-screen/learn-shift-10-seeds
-learn-many-7-band-10-seeds learn-many-7-band-no-learning-10-seeds
+learn-many-7-band-10-seeds learn-many-7-band-no-learning-10-seeds learn-many-14-band-10-seeds learn-many-14-band-no-learning-10-seeds
 arming-hysteresis-20-seeds arming-hysteresis-wide-20-seeds arming-hysteresis-aibo-10-seeds arming-hysteresis-newton-10-seeds
 arming-hysteresis-nlms-10-seeds arming-hysteresis-rls-10-seeds arming-hysteresis-confidence-gain-10-seeds arming-hysteresis-detection-10-seeds
 arming-hysteresis-learn-two-10-seeds arming-hysteresis-learn-shift-10-seeds
