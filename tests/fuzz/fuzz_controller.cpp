@@ -260,7 +260,7 @@ void run_stream(Bytes& b) {
       case 14: {
         const std::uint8_t k = b.u8();
         if (k < 100) {
-          (void)c.cpg().set_gait(hurdle::Gait{b.uniform(0.0, 1.0), b.uniform(0.0, 1.0)});
+          (void)c.set_gait(hurdle::Gait{b.uniform(0.0, 1.0), b.uniform(0.0, 1.0)});  // tells the stage too
         } else if (k < 180) {
           (void)c.cpg().set_period(b.u8() < 200 ? b.uniform(0.2, 3.0) : b.special());
         } else if (k < 220) {
