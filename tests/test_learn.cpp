@@ -21,6 +21,7 @@ inline int eigen_assert_failures = 0;
 #include <random>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "hurdle/learn/stm_map.hpp"
@@ -34,6 +35,7 @@ using hurdle::Status;
 using hurdle::Readout;
 using hurdle::SignalSign;
 using hurdle::StmMap;
+using hurdle::WeightUpdate;
 using hurdle::Vector;
 using hurdle_test::Approx;
 
@@ -502,6 +504,103 @@ TEST_CASE("SignalSign::response: a signal grows the present response, whichever 
   REQUIRE(fresh.learn(-1));
   CHECK(fresh.weights()[0] == Approx(-0.6).epsilon(1e-12));
   CHECK(fresh.weights()[1] == Approx(-0.8).epsilon(1e-12));
+}
+
+TEST_CASE("WeightUpdate::projection moves the present response by g response_step, up to max_response",
+          "[learn][weights][projection]") {
+  // Two phases of two sensors, phase readout (k = n_p = 2). Memory m = (0.3,
+  // 0.4 | 0, 0): ||m||^2 = 0.25; floor 0.05 adds 0.0025. By hand:
+  //   r = w . m / 2 = 0; +1 with g 2, step 0.01: r' = 0.02,
+  //   w += 0.02 * 2 / 0.2525 * m = 0.158416 m = (0.047525, 0.063366 | 0, 0),
+  //   so r = 0.158416 * 0.25 / 2 = 0.019802 (0.02 * 0.25 / 0.2525).
+  StmMap::Params p;
+  p.weight_update = WeightUpdate::projection;
+  p.response_step = 0.01;
+  p.max_response = 0.05;
+  p.cooldown = 0;
+  StmMap m(GridShape{2, 2, 0}, p);
+  set_member(m, "memory", vec({0.3, 0.4, 0, 0}));
+  set_member(m, "weights", vec({0, 0, 0.7, -0.2}));
+  REQUIRE(m.learn(+1, 2));
+  const Scalar f = 0.02 * 2 / 0.2525;
+  CHECK(m.weights()[0] == Approx(0.3 * f).epsilon(1e-12));
+  CHECK(m.weights()[1] == Approx(0.4 * f).epsilon(1e-12));
+  // Cells without memory keep their weights: another pattern's learning stays.
+  CHECK(m.weights()[2] == 0.7);
+  CHECK(m.weights()[3] == -0.2);
+  const auto response = [&] { return m.weights().dot(m.memory()) / 2; };
+  CHECK(response() == Approx(0.02 * 0.25 / 0.2525).epsilon(1e-12));
+
+  SECTION("repeated signals stop at max_response; asking for more changes nothing") {
+    // Each +1 with g 2 adds 0.019802 until r' would pass 0.05: then r' = 0.05
+    // exactly (the floor shrinks that last step too: 0.05 - r times 0.25 / 0.2525).
+    for (int n = 0; n < 3; ++n) REQUIRE(m.learn(+1, 2));
+    CHECK(response() < 0.05);
+    CHECK(response() > 0.049);
+    for (int n = 0; n < 20; ++n) REQUIRE(m.learn(+1, 2));
+    CHECK(response() == Approx(0.05).epsilon(1e-6));
+    const Vector saturated = m.weights();
+    set_member(m, "weights", Vector(saturated + Vector::Unit(4, 0) * 0.2));  // r = 0.08 > R
+    const Vector beyond = m.weights();
+    REQUIRE(m.learn(+1, 2));
+    CHECK(m.weights() == beyond);  // a signal asking for more of a saturated response: no change
+    REQUIRE(m.learn(-1, 1));       // the other way it moves: 0.08 - 0.01 0.25 / 0.2525
+    CHECK(response() == Approx(0.08 - 0.01 * 0.25 / 0.2525).epsilon(1e-9));
+  }
+  SECTION("Readout::stride: k = 1, the response is w . m itself") {
+    p.readout = Readout::stride;
+    StmMap s(GridShape{2, 2, 0}, p);
+    set_member(s, "memory", vec({0.3, 0.4, 0, 0}));
+    REQUIRE(s.learn(-1, 1));
+    CHECK(s.weights().dot(s.memory()) == Approx(-0.01 * 0.25 / 0.2525).epsilon(1e-12));
+  }
+  SECTION("the norm cap still bounds each phase") {
+    p.min_weight_norm = 0.01;  // the floor does not act under projection; it must not exceed the cap
+    p.max_weight_norm = 0.05;
+    p.max_response = 1;
+    StmMap c(GridShape{2, 2, 0}, p);
+    set_member(c, "memory", vec({0.3, 0.4, 0, 0}));
+    REQUIRE(c.learn(+1, 2));  // f m has norm 0.158416 * 0.5 = 0.079 > 0.05
+    CHECK(c.weights().head(2).norm() == Approx(0.05).epsilon(1e-12));
+    CHECK(c.weights()[1] / c.weights()[0] == Approx(0.4 / 0.3).epsilon(1e-12));
+  }
+  SECTION("no memory: accepted, nothing to change") {
+    StmMap e(GridShape{2, 2, 0}, p);
+    REQUIRE(e.learn(+1, 1));
+    CHECK(e.weights().isZero(0.0));
+  }
+}
+
+TEST_CASE("WeightUpdate::projection: patterns that share a cell learn opposite changes", "[learn][weights][projection]") {
+  // A = (1, 1, 0) / 10 wants +0.02, B = (0, 1, 1) / 10 wants -0.02 (stride
+  // readout, floor 0). Alternating projections (Kaczmarz) converge to the
+  // weights that give both exactly, since A and B are independent; Eq. 3.28
+  // with the unit norm cannot: its response to each is bounded by ||m|| and
+  // the signals keep turning the one w.
+  StmMap::Params p;
+  p.weight_update = WeightUpdate::projection;
+  p.readout = Readout::stride;
+  p.response_step = 0.01;
+  p.projection_floor = 0;
+  p.cooldown = 0;
+  StmMap m(GridShape{3, 1, 0}, p);
+  const Vector a = vec({0.1, 0.1, 0}), b = vec({0, 0.1, 0.1});
+  const auto response = [&](const Vector& x) { return m.weights().dot(x); };
+  for (int n = 0; n < 60; ++n) {
+    for (const auto& [x, wanted] : {std::pair{a, 0.02}, std::pair{b, -0.02}}) {
+      set_member(m, "memory", x);
+      const Scalar error = wanted - response(x);
+      // The scenario's graded signal: the sign and size of what is left.
+      if (std::abs(error) > 1e-12) REQUIRE(m.learn(error > 0 ? +1 : -1, std::min(std::abs(error) / 0.01, 2.0)));
+    }
+  }
+  CHECK(response(a) == Approx(0.02).epsilon(1e-6));
+  CHECK(response(b) == Approx(-0.02).epsilon(1e-6));
+  // From w = 0 the steps stay in span(a, b): w = 2 a - 2 b = (0.2, 0, -0.2)
+  // solves a.a = 0.02, a.b = 0.01: 0.02 alpha + 0.01 beta = 0.02, 0.01 alpha + 0.02 beta = -0.02.
+  CHECK(m.weights()[0] == Approx(0.2).epsilon(1e-5));
+  CHECK(m.weights()[1] == Approx(0.0).margin(1e-6));
+  CHECK(m.weights()[2] == Approx(-0.2).epsilon(1e-5));
 }
 
 TEST_CASE("forget clears activations, memories and held novelty - weights and bl stay", "[learn][forget]") {

@@ -247,6 +247,20 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
                   "response's, where there is one: every touch grows it; docs/learning.md §16)")
       ->capture_default_str()
       ->check(CLI::IsMember({"touch", "response"}));
+  app->add_option("--weight-update", o.learner.weight_update,
+                  "how a learning signal changes the map's weights: dissertation (Eq. 3.28, then each phase's norm) "
+                  "or projection (the present memory's response moves by --response-step per unit of strength, "
+                  "up to the stride modulation's bound; docs/learning.md §26)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"dissertation", "projection"}));
+  app->add_option("--response-step", o.learner.response_step,
+                  "projection: the response's change per unit of signal strength, units of bl")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-6, 10.0));
+  app->add_option("--projection-floor", o.learner.projection_floor,
+                  "projection: a step is divided by ||x_stm||^2 + floor^2, so faint memories change less")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
   app->add_option("--forget-after-reflex", o.learner.forget_after_reflex,
                   "true: the map clears its memories when a step-over ends (the reflex swing and its hip hold); "
                   "false: they decay only, the dissertation's")

@@ -72,6 +72,13 @@ struct LearnerSettings {
   bool nominal_step_over = false;
   /// The sign a learning signal applies with: "touch" (Eq. 3.28) or "response" (hurdle::SignalSign).
   std::string signal_sign = "touch";
+  /// How a signal changes the weights: "dissertation" (Eq. 3.28) or
+  /// "projection" (hurdle::WeightUpdate), its step per unit of strength
+  /// (bl) and its floor; its bound on a response is the one at which
+  /// max_stride_modulation saturates, max_stride_modulation / k_bl.
+  std::string weight_update = "dissertation";
+  double response_step = 0.005;
+  double projection_floor = 0.05;
   /// hurdle::Controller::Params::lift_off_learning, its target and
   /// tolerance (strides of the gait in effect: 0.66-0.90, where the clean
   /// windows of both robots under every modulation overlap, docs/learning.md
@@ -151,6 +158,11 @@ typename Ctrl::Params controller_params(const GaitSettings& gait, const LearnerS
   p.nominal_step_over = ls.nominal_step_over;
   p.map.signal_sign = choice_of<hurdle::SignalSign>(ls.signal_sign, "signal sign", {"touch", "response"});
   p.max_stride_modulation = ls.max_stride_modulation;
+  p.map.weight_update = choice_of<hurdle::WeightUpdate>(ls.weight_update, "weight update", {"dissertation", "projection"});
+  p.map.response_step = ls.response_step;
+  p.map.projection_floor = ls.projection_floor;
+  p.map.max_response = ls.stride_gain > 0 ? ls.max_stride_modulation / ls.stride_gain
+                                          : std::numeric_limits<double>::infinity();
   p.lift_off_learning = ls.lift_off_learning;
   p.lift_off_target = ls.lift_off_target;
   p.lift_off_in_effective_strides = ls.lift_off_in_effective_strides;

@@ -32,6 +32,23 @@ enum class Readout { phase, stride };
 ///             departure from Eq. 3.28, docs/learning.md §16).
 enum class SignalSign { touch, response };
 
+/// How a learning signal changes the weights (StmMap::Params::weight_update).
+///   dissertation: Eqs. 3.27-3.28, dw_ij = delta g x_stm_ij (|w_ij| + c)
+///                 alpha_stm, then each phase's norm into [min_weight_norm,
+///                 max_weight_norm]. A signal's effect on the response is
+///                 set by |w| and the norm, not by what the signal asks.
+///   projection:   the response of the memory present, r = w . |x_stm| / k
+///                 (k = n_p under Readout::phase, the stride's mean of s_j;
+///                 1 under Readout::stride), is moved by delta g
+///                 response_step along |x_stm| (a normalised-LMS step), but
+///                 never beyond +-max_response in delta's direction; then each
+///                 phase's norm <= max_weight_norm. Cells a pattern does not
+///                 share keep their weights, a pattern's learned change grows
+///                 with its signals until they stop, and a signal that asks
+///                 for more of a saturated change changes nothing (a
+///                 departure from Eq. 3.28, docs/learning.md §26).
+enum class WeightUpdate { dissertation, projection };
+
 /// Short-term-memory learning map (dissertation section 3.2, Eqs. 3.24-3.30;
 /// docs/equations.md). Models hurdle::LearningMap.
 ///
@@ -105,6 +122,17 @@ class StmMap {
     Scalar memory_floor = 1e-9;
     Readout readout = Readout::phase;
     SignalSign signal_sign = SignalSign::touch;
+    WeightUpdate weight_update = WeightUpdate::dissertation;
+    /// WeightUpdate::projection: the change of the response per unit of
+    /// signal strength, in units of bl.
+    Scalar response_step = 0.01;
+    /// WeightUpdate::projection: no signal moves a response beyond +-this
+    /// (bl units; the bl at which the stride modulation saturates).
+    Scalar max_response = std::numeric_limits<Scalar>::infinity();
+    /// WeightUpdate::projection: the step is divided by ||x_stm||^2 +
+    /// floor^2, so a faint memory (a few weak detections) gets a smaller
+    /// change, not huge weights (unit of o).
+    Scalar projection_floor = 0.05;
 
     template <class P, class V, detail::if_params<P, Params> = 0>
     friend void visit_params(P& p, V&& v) {
@@ -138,6 +166,18 @@ class StmMap {
       v(ParamInfo{"signal_sign", "", "a signal applies with its delta (3.28) or the present response's sign", "",
                   Bounds::in(0, 1), "touch|response"},
         p.signal_sign);
+      v(ParamInfo{"weight_update", "", "a signal updates w by Eq. 3.28 or projects the response by response_step", "",
+                  Bounds::in(0, 1), "dissertation|projection"},
+        p.weight_update);
+      v(ParamInfo{"response_step", "", "projection: the response's change per unit of signal strength", "unit of bl",
+                  Bounds::above(0)},
+        p.response_step);
+      v(ParamInfo{"max_response", "", "projection: no signal moves a response beyond +-this", "unit of bl",
+                  Bounds::above(0).or_infinite()},
+        p.max_response);
+      v(ParamInfo{"projection_floor", "", "projection: the step is divided by ||x_stm||^2 + floor^2", "unit of o",
+                  Bounds::at_least(0)},
+        p.projection_floor);
     }
   };
 
@@ -212,6 +252,11 @@ class StmMap {
     if (params_.signal_sign == SignalSign::response) {
       const Scalar response = stride_sum();
       if (response != 0) delta = response > 0 ? 1 : -1;  // NaN keeps delta
+    }
+    if (params_.weight_update == WeightUpdate::projection) {
+      if (!project(delta, strength)) return false;
+      cooldown_left_ = params_.cooldown;
+      return true;
     }
     const Scalar step = static_cast<Scalar>(delta) * strength * params_.alpha_stm;
     if (!std::isfinite(step)) return false;
@@ -303,6 +348,31 @@ class StmMap {
     v("held_novelty", self.held_, StateRule::non_negative);
     v("bl", self.bl_);
     v("cooldown_left", self.cooldown_left_, StateRule::non_negative);
+  }
+
+  /// WeightUpdate::projection's step: r -> r', r = w . m / k, m = |x_stm|,
+  ///   r' = r + delta g response_step, kept within max(r, R) above (delta
+  ///        > 0) or min(r, -R) below (delta < 0), R = max_response,
+  ///   w += (r' - r) k m / (||m||^2 + floor^2),
+  /// then each phase's norm clamped to max_weight_norm. false, changing
+  /// nothing, where the step or the memory leave double's range.
+  bool project(int delta, Scalar strength) noexcept {
+    const Scalar asked = static_cast<Scalar>(delta) * strength * params_.response_step;
+    const Scalar k = params_.readout == Readout::phase ? static_cast<Scalar>(shape_.phases) : Scalar(1);
+    const Scalar q = stm_.squaredNorm() + params_.projection_floor * params_.projection_floor;
+    const Scalar r = stride_sum() / k;
+    if (!std::isfinite(asked) || !std::isfinite(q) || !std::isfinite(r)) return false;
+    const Scalar R = params_.max_response;
+    const Scalar target = delta > 0 ? std::min(r + asked, std::max(r, R)) : std::max(r + asked, std::min(r, -R));
+    const Scalar factor = (target - r) * k / q;
+    if (!(factor != 0) || !std::isfinite(factor)) return true;  // nothing to change: saturated, or no memory
+    w_ += factor * stm_.cwiseAbs();
+    for (Index j = 0; j < shape_.phases; ++j) {
+      auto wj = w_.segment(j * shape_.sensors, shape_.sensors);
+      const Scalar norm = wj.norm();
+      if (norm > params_.max_weight_norm) rescale(wj, norm, params_.max_weight_norm);
+    }
+    return true;
   }
 
   /// sum_j s_j = sum_ij w_ij |x_stm_ij| (3.29 over the stride); may overflow.
