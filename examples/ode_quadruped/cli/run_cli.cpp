@@ -228,6 +228,10 @@ std::unique_ptr<CLI::App> make_run_app(RunCommand& c) {
   app->add_option("--obstacle-depth", o.world.obstacle_depth, "m, along the path")
       ->capture_default_str()
       ->check(CLI::Range(1e-3, 1.0));
+  app->add_option("--obstacle-width", o.world.obstacle_width,
+                  "m, across the path, centred on the right paws' track at the trial's start")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 1.0));
   app->add_option("--noise", o.range.lookup.noise_scale, "factor on Table 4.2's range noise (0 = none)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));

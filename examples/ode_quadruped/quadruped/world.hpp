@@ -26,12 +26,16 @@ struct WorldParams {
   double friction = 1.0;        ///< Coulomb mu of paw/floor and paw/obstacle (rubber on wood)
   double contact_erp = 0.3;     ///< per-contact softness
   double contact_cfm = 1e-4;
-  /// The obstacle: a box lying across the right legs' track. Its width
-  /// covers the right paws only (the left legs never meet it; the trial ends,
-  /// and the obstacle is moved on, before the right hind paw reaches it).
+  /// The obstacle: a box lying across the right legs' track, centred on the
+  /// fore-right paw at the trial's start (the left legs never meet it; the
+  /// trial ends, and the obstacle is moved on, before the right hind paw
+  /// reaches it). 14 cm across keeps both the paw's track and the scan
+  /// line, 2 cm inboard of it, >= 5 cm inside its edges: the gait drifts up
+  /// to 3 cm sideways over a far start, and at 8 cm the rays missed the
+  /// obstacle the paw then hit (docs/learning.md §26).
   double obstacle_height = 0.025; ///< m
   double obstacle_depth = 0.01;   ///< m, along the walking direction
-  double obstacle_width = 0.08;   ///< m, across
+  double obstacle_width = 0.14;   ///< m, across
 };
 
 /// Everything ODE, owned in one place. dInitODE2/dCloseODE are reference
