@@ -77,6 +77,8 @@ if(HURDLE_BUILD_TESTS)
   hurdle_cli_test(rejects_negative_seed "--seed: must be a non-negative integer, got -5" walk --seed -5)
   hurdle_cli_test(rejects_distance_text "--distance 'abc' is not a positive number" learn-fixed --distance abc)
   hurdle_cli_test(rejects_zero_positions "--aps: Value 0 not in range" learn-many --aps 0)
+  hurdle_cli_test(rejects_zero_obstacle_width "--obstacle-width: Value 0 not in range" learn-fixed --obstacle-width 0)
+  hurdle_cli_test(rejects_unknown_weight_update "--weight-update: hebbian not in" learn-fixed --weight-update hebbian)
   hurdle_cli_test(rejects_zero_lift_off_tolerance "--lift-off-tolerance: Value 0 not in range" learn-fixed
                   --lift-off-tolerance 0)
   # and still takes good ones: one stride of the walk scenario
