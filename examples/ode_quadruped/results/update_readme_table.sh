@@ -7,7 +7,11 @@ bin=${1:?usage: $0 path/to/hurdle_quadruped}
 here=$(cd "$(dirname "$0")" && pwd)
 readme="$here/../README.md"
 # The campaigns the table shows, newest configuration first.
-campaigns="band-screen/lms-5-seeds band-screen/lms-seeds-6-20 band-screen/wide-20-seeds band-screen/aibo-5-seeds band-screen/aibo-seeds-6-10
+campaigns="obstacle-14cm/lms-20-seeds obstacle-14cm/wide-20-seeds obstacle-14cm/aibo-10-seeds obstacle-14cm/newton-10-seeds
+obstacle-14cm/nlms-10-seeds obstacle-14cm/rls-10-seeds obstacle-14cm/confidence-gain-10-seeds obstacle-14cm/detection-10-seeds
+obstacle-14cm/learn-two-10-seeds obstacle-14cm/learn-shift-10-seeds obstacle-14cm/learn-many-7-10-seeds
+obstacle-14cm/learn-many-7-no-learning-10-seeds obstacle-14cm/learn-many-14-10-seeds obstacle-14cm/learn-many-14-no-learning-10-seeds
+band-screen/lms-5-seeds band-screen/lms-seeds-6-20 band-screen/wide-20-seeds band-screen/aibo-5-seeds band-screen/aibo-seeds-6-10
 band-screen/newton-10-seeds band-screen/nlms-10-seeds band-screen/rls-10-seeds band-screen/confidence-gain-10-seeds
 band-screen/detection-5-seeds band-screen/detection-seeds-6-10 band-screen/learn-two-10-seeds band-screen/learn-shift-10-seeds
 learn-many-7-band-10-seeds learn-many-7-band-no-learning-10-seeds learn-many-14-band-10-seeds learn-many-14-band-no-learning-10-seeds
