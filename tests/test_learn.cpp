@@ -819,6 +819,8 @@ TEST_CASE("ConfigError names the parameter and its bound", "[learn]") {
 TEST_CASE("set_novelty - integrate and learn never allocate", "[learn]") {
   StmMap::Params p;
   p.cooldown = 0.05;
+  SECTION("Eq. 3.28") {}
+  SECTION("WeightUpdate::projection") { p.weight_update = WeightUpdate::projection; }
   StmMap m(GridShape{5, 40, 0}, p);
   Vector o = Vector::Zero(5);
   const int before = hurdle_test::eigen_assert_failures;

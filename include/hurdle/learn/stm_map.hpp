@@ -62,7 +62,9 @@ enum class WeightUpdate { dissertation, projection };
 ///   s_j = sum_i w_ij |x_stm_ij|                                (3.29)
 ///   tau_bl  dbl/dt = -bl + s_j                                 (3.30)
 /// (under Readout::stride, s_j in 3.30 is replaced by sum_j s_j; the
-/// strength g of a signal is 1 in the dissertation, docs/learning.md §17).
+/// strength g of a signal is 1 in the dissertation, docs/learning.md §17;
+/// under WeightUpdate::projection a signal moves the present memory's
+/// response instead of taking the step of 3.28, docs/learning.md §26).
 /// With the defaults T_s = 1 s, r = 1, D = 3, k = 100 this is (3.26) as
 /// printed: tau_stm runs from 1 s while the activation is above the memory
 /// to 3 s while it is below, so an approach's pattern is kept for the one
@@ -230,7 +232,8 @@ class StmMap {
     return Status::ok;
   }
 
-  /// Applies a learning signal (3.27)-(3.28): w_ij += delta g x_stm_ij
+  /// Applies a learning signal (3.27)-(3.28) (under WeightUpdate::projection,
+  /// project()'s step instead): w_ij += delta g x_stm_ij
   /// (|w_ij| + c) alpha_stm for every cell, then rescales each phase's
   /// weight vector over its n_s sensors into [min_weight_norm,
   /// max_weight_norm] (by default to unit norm; an all-zero vector is left
