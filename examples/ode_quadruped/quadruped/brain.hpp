@@ -75,9 +75,10 @@ struct LearnerSettings {
   /// How a signal changes the weights: "dissertation" (Eq. 3.28) or
   /// "projection" (hurdle::WeightUpdate), its step per unit of strength
   /// (bl) and its floor; its bound on a response is the one at which
-  /// max_stride_modulation saturates, max_stride_modulation / k_bl.
+  /// max_stride_modulation saturates, max_stride_modulation / k_bl. The
+  /// step is the middle one of the screen (0.003, 0.006, 0.012; docs/learning.md §26).
   std::string weight_update = "dissertation";
-  double response_step = 0.005;
+  double response_step = 0.006;
   double projection_floor = 0.05;
   /// hurdle::Controller::Params::lift_off_learning, its target and
   /// tolerance (strides of the gait in effect: 0.66-0.90, where the clean
